@@ -1,0 +1,100 @@
+//! One pose in full: legs, `K`, `D`, `N` in a frame, harmonic screws, damped eigenvalues,
+//! over-damping, singularity.
+
+use nalgebra::SVD;
+
+use crate::error::{Error, Result};
+use crate::frame::{Frame, FrameChoice};
+use crate::legs::LegState;
+use crate::math::Mat6;
+use crate::modes::{DampedModes, HarmonicModes, damped_general, damped_proportional, harmonic_modes};
+use crate::overdamping::{Overdamping, overdamping_general, overdamping_proportional};
+use crate::platform::Platform;
+use crate::pose::Pose;
+
+/// A pose is flagged singular when the condition number of `W` (base frame, unit leg
+/// wrenches as columns) exceeds this. Rank deficiency is frame-invariant; the size of the
+/// condition number depends on the base frame's origin (the moment rows are lengths).
+pub const SINGULAR_CONDITION: f64 = 1e6;
+
+/// Everything about one pose.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The pose analysed.
+    pub pose: Pose,
+    /// The frame of `stiffness`, `damping`, `inertia`, `wrenches`, screws and `min_eig`.
+    pub frame: Frame,
+    /// Legs (base frame).
+    pub legs: LegState,
+    /// Every leg inside its stroke.
+    pub reachable: bool,
+    /// Condition number of `W` (base frame); `∞` when rank-deficient.
+    pub condition_number: f64,
+    /// `condition_number > SINGULAR_CONDITION`.
+    pub singular: bool,
+    /// Unit leg wrenches (columns) in `frame`.
+    pub wrenches: Mat6,
+    /// `K` in `frame`.
+    pub stiffness: Mat6,
+    /// `D` in `frame`.
+    pub damping: Mat6,
+    /// `N` in `frame`.
+    pub inertia: Mat6,
+    /// Harmonic screws (in `frame`) and frequencies.
+    pub modes: HarmonicModes,
+    /// The 12 damped eigenvalues and damping ratios.
+    pub damped: DampedModes,
+    /// Over-damping verdict (`min_eig` in `frame`).
+    pub overdamping: Overdamping,
+}
+
+/// Condition number `σ_max/σ_min` of `W`.
+pub fn condition_number(w: &Mat6) -> Result<f64> {
+    let svd = SVD::try_new(*w, false, false, 1e-15, 10_000)
+        .ok_or_else(|| Error::Numerical("SVD of the leg wrenches did not converge".into()))?;
+    let s = svd.singular_values;
+    let (lo, hi) = (s.min(), s.max());
+    Ok(if lo > 0.0 { hi / lo } else { f64::INFINITY })
+}
+
+impl Platform {
+    /// Analyse one pose. Matrices, screws and `min_eig` are in `frame`; everything else is
+    /// frame-invariant. Unreachable poses are analysed too (`reachable = false`).
+    pub fn analyze(&self, pose: &Pose, frame: FrameChoice) -> Result<Analysis> {
+        pose.validate()?;
+        let legs = self.legs_at(pose);
+        let f = frame.resolve(pose, &self.payload);
+        let x = f.twist_to_base();
+        let wrenches = x.transpose() * legs.wrenches;
+        let stiffness = f.matrix_from_base_frame(&self.stiffness_base(&legs));
+        let damping = f.matrix_from_base_frame(&self.damping_base(&legs));
+        let inertia = f.matrix_from_base_frame(&self.payload.inertia_base(pose));
+        let condition_number = condition_number(&legs.wrenches)?;
+        let singular = condition_number.is_nan() || condition_number > SINGULAR_CONDITION;
+        let modes = harmonic_modes(&stiffness, &inertia)?;
+        let (damped, overdamping) = if let Some(xi) = self.legs.proportional_xi() {
+            let d = damped_proportional(&modes, xi);
+            let o = overdamping_proportional(&stiffness, &inertia, &modes, xi, singular)?;
+            (d, o)
+        } else {
+            let g = damped_general(&stiffness, &damping, &inertia)?;
+            let o = overdamping_general(&stiffness, &damping, &inertia, &modes, &g.modes, singular);
+            (g.modes, o)
+        };
+        Ok(Analysis {
+            pose: *pose,
+            frame: f,
+            reachable: legs.reachable(),
+            legs,
+            condition_number,
+            singular,
+            wrenches,
+            stiffness,
+            damping,
+            inertia,
+            modes,
+            damped,
+            overdamping,
+        })
+    }
+}

@@ -1,0 +1,295 @@
+//! One pose → one row of the sweep's columns (DESIGN §6). The column names, their units and
+//! their types exist here once; the CLI and the Python module only write them.
+
+use crate::analysis::Analysis;
+use crate::error::{Error, Result};
+use crate::frame::FrameChoice;
+use crate::grid::pose_from_coordinates;
+use crate::platform::Platform;
+
+/// A column of the sweep output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Column {
+    /// `pose_id`: index in the grid (C order, yaw fastest).
+    PoseId,
+    /// `x_m`, `y_m`, `z_m`, `roll_deg`, `pitch_deg`, `yaw_deg` (index 0–5).
+    Coord(u8),
+    /// `reachable`: every leg inside its stroke.
+    Reachable,
+    /// `singular`: condition number of `W` above [`crate::SINGULAR_CONDITION`].
+    Singular,
+    /// `f_min_hz`: lowest undamped frequency `μ_min/2π`.
+    FMin,
+    /// `f_max_hz`: highest undamped frequency.
+    FMax,
+    /// `zeta_min`: least modal damping ratio.
+    ZetaMin,
+    /// `decay_min_per_s`: slowest decay rate `−max Re λ`, 1/s.
+    DecayMin,
+    /// `min_eig`: least eigenvalue of `ξ²K − 4N` in the chosen frame (mixed units; null
+    /// when damping is not proportional).
+    MinEig,
+    /// `margin`: `ξ²μ_min² − 4` (null when damping is not proportional).
+    Margin,
+    /// `overdamped`: no eigen-solution oscillates.
+    Overdamped,
+    /// `xi_req_s`: `2/μ_min`, the least `ξ = δ/k` that over-damps this pose (null when
+    /// singular).
+    XiReq,
+    /// `l1_m … l6_m`: leg lengths.
+    Leg(u8),
+    /// `f1_hz … f6_hz`: undamped frequencies, ascending.
+    Freq(u8),
+    /// `zeta1 … zeta6`: modal damping ratios, by ascending frequency.
+    Zeta(u8),
+    /// `h1_m … h6_m`: pitches of the harmonic screws (m/rad; `inf` for a pure translation).
+    HarmonicPitch(u8),
+}
+
+/// Storage type of a column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnType {
+    /// Unsigned 64-bit integer.
+    UInt64,
+    /// 64-bit float.
+    Float64,
+    /// Boolean.
+    Boolean,
+}
+
+const COORD_NAMES: [&str; 6] = ["x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"];
+
+/// The default columns, in order.
+pub const DEFAULT_COLUMNS: [Column; 17] = [
+    Column::PoseId,
+    Column::Coord(0),
+    Column::Coord(1),
+    Column::Coord(2),
+    Column::Coord(3),
+    Column::Coord(4),
+    Column::Coord(5),
+    Column::Reachable,
+    Column::Singular,
+    Column::FMin,
+    Column::FMax,
+    Column::ZetaMin,
+    Column::DecayMin,
+    Column::MinEig,
+    Column::Margin,
+    Column::Overdamped,
+    Column::XiReq,
+];
+
+impl Column {
+    /// The column's name, unit included.
+    pub fn name(&self) -> String {
+        match *self {
+            Column::PoseId => "pose_id".into(),
+            Column::Coord(i) => COORD_NAMES[i as usize].into(),
+            Column::Reachable => "reachable".into(),
+            Column::Singular => "singular".into(),
+            Column::FMin => "f_min_hz".into(),
+            Column::FMax => "f_max_hz".into(),
+            Column::ZetaMin => "zeta_min".into(),
+            Column::DecayMin => "decay_min_per_s".into(),
+            Column::MinEig => "min_eig".into(),
+            Column::Margin => "margin".into(),
+            Column::Overdamped => "overdamped".into(),
+            Column::XiReq => "xi_req_s".into(),
+            Column::Leg(i) => format!("l{}_m", i + 1),
+            Column::Freq(i) => format!("f{}_hz", i + 1),
+            Column::Zeta(i) => format!("zeta{}", i + 1),
+            Column::HarmonicPitch(i) => format!("h{}_m", i + 1),
+        }
+    }
+
+    /// Storage type.
+    pub fn column_type(&self) -> ColumnType {
+        match self {
+            Column::PoseId => ColumnType::UInt64,
+            Column::Reachable | Column::Singular | Column::Overdamped => ColumnType::Boolean,
+            _ => ColumnType::Float64,
+        }
+    }
+
+    /// Whether the column can hold nulls (the analysis columns, null on unreachable poses).
+    pub fn nullable(&self) -> bool {
+        !matches!(self, Column::PoseId | Column::Coord(_) | Column::Reachable | Column::Leg(_))
+    }
+
+    /// Every column: default, then legs, modes (frequencies, damping ratios, pitches).
+    pub fn all() -> Vec<Column> {
+        let mut v = DEFAULT_COLUMNS.to_vec();
+        v.extend(group("legs").unwrap_or_default());
+        v.extend(group("modes").unwrap_or_default());
+        v
+    }
+}
+
+fn group(name: &str) -> Option<Vec<Column>> {
+    match name {
+        "default" => Some(DEFAULT_COLUMNS.to_vec()),
+        "legs" => Some((0..6).map(Column::Leg).collect()),
+        "modes" => Some(
+            (0..6).map(Column::Freq).chain((0..6).map(Column::Zeta)).chain((0..6).map(Column::HarmonicPitch)).collect(),
+        ),
+        "all" => Some(Column::all()),
+        _ => None,
+    }
+}
+
+/// Parse a column selection: a comma list of groups (`default`, `legs`, `modes`, `all`)
+/// and column names. The default columns are always written; the result is in canonical
+/// order (default, legs, frequencies, damping ratios, pitches) without repeats.
+pub fn parse_columns(spec: &str) -> Result<Vec<Column>> {
+    let all = Column::all();
+    let mut chosen = DEFAULT_COLUMNS.to_vec();
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        if let Some(g) = group(item) {
+            chosen.extend(g);
+        } else if let Some(c) = all.iter().find(|c| c.name() == item) {
+            chosen.push(*c);
+        } else {
+            return Err(Error::invalid(
+                "columns",
+                format!("{item:?}"),
+                "unknown column; give default, legs, modes, all, or column names such as l1_m, f3_hz, zeta2, h6_m",
+            ));
+        }
+    }
+    Ok(all.into_iter().filter(|c| chosen.contains(c)).collect())
+}
+
+/// One row: a pose and its analysis. Analysis fields are `None` on unreachable poses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Index in the grid.
+    pub pose_id: u64,
+    /// `x, y, z` (m), `roll, pitch, yaw` (deg).
+    pub coordinates: [f64; 6],
+    /// Leg lengths, m (known even when unreachable: they say why).
+    pub leg_lengths: [f64; 6],
+    /// Every leg inside its stroke.
+    pub reachable: bool,
+    /// The analysis, `None` when unreachable.
+    pub values: Option<RowValues>,
+}
+
+/// The analysis columns of a reachable pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowValues {
+    /// Condition number of `W` above the threshold.
+    pub singular: bool,
+    /// Undamped frequencies, Hz, ascending.
+    pub frequencies_hz: [f64; 6],
+    /// Modal damping ratios by ascending frequency.
+    pub damping_ratios: [f64; 6],
+    /// `−max Re λ`, 1/s.
+    pub decay_min_per_s: f64,
+    /// Least eigenvalue of `ξ²K − 4N` in the frame (proportional case).
+    pub min_eig: Option<f64>,
+    /// `ξ²μ_min² − 4` (proportional case).
+    pub margin: Option<f64>,
+    /// No eigen-solution oscillates.
+    pub overdamped: bool,
+    /// `2/μ_min`, s (`None` when singular).
+    pub xi_req_s: Option<f64>,
+    /// Harmonic-screw pitches, m/rad.
+    pub pitches_m: [f64; 6],
+}
+
+/// A value of one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// An integer.
+    UInt64(u64),
+    /// A float or null.
+    Float64(Option<f64>),
+    /// A boolean or null.
+    Boolean(Option<bool>),
+}
+
+impl Row {
+    /// The cell of a column.
+    pub fn value(&self, c: Column) -> Value {
+        let v = self.values.as_ref();
+        let f = |g: &dyn Fn(&RowValues) -> Option<f64>| Value::Float64(v.and_then(g));
+        match c {
+            Column::PoseId => Value::UInt64(self.pose_id),
+            Column::Coord(i) => Value::Float64(Some(self.coordinates[i as usize])),
+            Column::Reachable => Value::Boolean(Some(self.reachable)),
+            Column::Singular => Value::Boolean(v.map(|v| v.singular)),
+            Column::Overdamped => Value::Boolean(v.map(|v| v.overdamped)),
+            Column::FMin => f(&|v| Some(v.frequencies_hz[0])),
+            Column::FMax => f(&|v| Some(v.frequencies_hz[5])),
+            Column::ZetaMin => f(&|v| Some(v.damping_ratios.iter().copied().fold(f64::INFINITY, f64::min))),
+            Column::DecayMin => f(&|v| Some(v.decay_min_per_s)),
+            Column::MinEig => f(&|v| v.min_eig),
+            Column::Margin => f(&|v| v.margin),
+            Column::XiReq => f(&|v| v.xi_req_s),
+            Column::Leg(i) => Value::Float64(Some(self.leg_lengths[i as usize])),
+            Column::Freq(i) => f(&|v| Some(v.frequencies_hz[i as usize])),
+            Column::Zeta(i) => f(&|v| Some(v.damping_ratios[i as usize])),
+            Column::HarmonicPitch(i) => f(&|v| Some(v.pitches_m[i as usize])),
+        }
+    }
+}
+
+/// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    platform: Platform,
+    frame: FrameChoice,
+}
+
+impl Evaluator {
+    /// An evaluator for `platform`, `min_eig` in `frame`.
+    pub fn new(platform: Platform, frame: FrameChoice) -> Self {
+        Evaluator { platform, frame }
+    }
+
+    /// The platform.
+    pub fn platform(&self) -> &Platform {
+        &self.platform
+    }
+
+    /// The frame of `min_eig`.
+    pub fn frame(&self) -> FrameChoice {
+        self.frame
+    }
+
+    /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg).
+    pub fn evaluate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<Row> {
+        for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
+            if !v.is_finite() {
+                return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
+            }
+        }
+        let pose = pose_from_coordinates(&coordinates);
+        let legs = self.platform.legs_at(&pose);
+        let leg_lengths = legs.lengths;
+        if !legs.reachable() {
+            return Ok(Row { pose_id, coordinates, leg_lengths, reachable: false, values: None });
+        }
+        let a = self.platform.analyze(&pose, self.frame)?;
+        Ok(Row { pose_id, coordinates, leg_lengths, reachable: true, values: Some(row_values(&a)) })
+    }
+}
+
+/// The analysis columns of an [`Analysis`].
+pub fn row_values(a: &Analysis) -> RowValues {
+    let pitches_m = std::array::from_fn(|i| {
+        crate::screw::screw_axis(&a.modes.screws.column(i).into_owned()).map_or(0.0, |ax| ax.pitch)
+    });
+    RowValues {
+        singular: a.singular,
+        frequencies_hz: a.modes.frequencies_hz(),
+        damping_ratios: a.damped.damping_ratios,
+        decay_min_per_s: a.damped.decay_min_per_s,
+        min_eig: a.overdamping.min_eig,
+        margin: a.overdamping.margin,
+        overdamped: a.overdamping.overdamped,
+        xi_req_s: a.overdamping.xi_required_s,
+        pitches_m,
+    }
+}

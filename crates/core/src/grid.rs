@@ -1,0 +1,227 @@
+//! Pose grids (`x=-0.1:0.1:41,y=0,yaw=-10:10:5`), pose ids and shards.
+//!
+//! Axes `x y z` (m) and `roll pitch yaw` (deg). `start:stop:count` is inclusive and
+//! evaluated by index, `start + (stop − start)·i/(count − 1)`; a single value pins the
+//! axis; unnamed axes stay at the home pose. Pose ids run in C order over
+//! `x, y, z, roll, pitch, yaw` (yaw fastest).
+
+use std::fmt;
+use std::ops::Range;
+use std::str::FromStr;
+
+use crate::error::{Error, Result};
+use crate::pose::Pose;
+
+/// The six axis names, in pose-id order.
+pub const AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// One axis of a grid: `count` values from `start` to `stop` inclusive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    /// First value (m or deg).
+    pub start: f64,
+    /// Last value (m or deg).
+    pub stop: f64,
+    /// Number of values, ≥ 1.
+    pub count: u64,
+    /// Whether the axis was named in the spec (otherwise it holds the home value).
+    pub named: bool,
+}
+
+impl Axis {
+    /// A pinned axis.
+    pub fn fixed(v: f64) -> Self {
+        Axis { start: v, stop: v, count: 1, named: false }
+    }
+    /// Value `i`, by index (never by accumulating a step).
+    pub fn value(&self, i: u64) -> f64 {
+        if self.count <= 1 {
+            self.start
+        } else {
+            self.start + (self.stop - self.start) * (i as f64) / ((self.count - 1) as f64)
+        }
+    }
+}
+
+/// A pose grid over the six axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// `x, y, z` in m, `roll, pitch, yaw` in degrees.
+    pub axes: [Axis; 6],
+    spec: String,
+}
+
+impl Grid {
+    /// Parse a spec; unnamed axes take the home pose's values (`home` in m and rad).
+    pub fn parse(spec: &str, home: &Pose) -> Result<Self> {
+        let h = home.to_array();
+        let mut axes: [Axis; 6] = std::array::from_fn(|i| Axis::fixed(if i < 3 { h[i] } else { h[i].to_degrees() }));
+        let trimmed = spec.trim();
+        if !trimmed.is_empty() {
+            for part in trimmed.split(',') {
+                let part = part.trim();
+                let (name, val) = part.split_once('=').ok_or_else(|| {
+                    Error::invalid(
+                        "grid",
+                        format!("{part:?}"),
+                        "each axis must be written NAME=VALUE or NAME=START:STOP:COUNT",
+                    )
+                })?;
+                let name = name.trim();
+                let idx = AXES.iter().position(|a| *a == name).ok_or_else(|| {
+                    Error::invalid(
+                        "grid axis",
+                        format!("{name:?}"),
+                        "unknown axis; the axes are x, y, z (m), roll, pitch, yaw (deg)",
+                    )
+                })?;
+                if axes[idx].named {
+                    return Err(Error::invalid("grid axis", format!("{name:?}"), "is given twice"));
+                }
+                axes[idx] = parse_axis(name, val.trim())?;
+            }
+        }
+        let g = Grid { axes, spec: trimmed.to_owned() };
+        g.checked_len()?;
+        Ok(g)
+    }
+
+    /// The spec as given.
+    pub fn spec(&self) -> &str {
+        &self.spec
+    }
+
+    fn checked_len(&self) -> Result<u64> {
+        self.axes
+            .iter()
+            .try_fold(1u64, |acc, a| acc.checked_mul(a.count))
+            .ok_or_else(|| Error::invalid("grid", format!("{:?}", self.spec), "has more than 2^64 poses"))
+    }
+
+    /// Number of poses.
+    pub fn len(&self) -> u64 {
+        self.checked_len().expect("checked at construction")
+    }
+
+    /// Whether the grid is empty (never: every count is ≥ 1).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The grid coordinates of pose `id`: `[x, y, z]` in m, `[roll, pitch, yaw]` in deg.
+    pub fn coordinates(&self, id: u64) -> [f64; 6] {
+        let mut rem = id;
+        let mut out = [0.0; 6];
+        for i in (0..6).rev() {
+            let c = self.axes[i].count;
+            out[i] = self.axes[i].value(rem % c);
+            rem /= c;
+        }
+        out
+    }
+
+    /// The pose of `id` (m, rad).
+    pub fn pose(&self, id: u64) -> Pose {
+        pose_from_coordinates(&self.coordinates(id))
+    }
+}
+
+/// `[x, y, z]` in m and `[roll, pitch, yaw]` in degrees to a pose.
+pub fn pose_from_coordinates(c: &[f64; 6]) -> Pose {
+    Pose::from_xyz_rpy(c[0], c[1], c[2], c[3].to_radians(), c[4].to_radians(), c[5].to_radians())
+}
+
+impl fmt::Display for Grid {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let parts: Vec<String> = AXES
+            .iter()
+            .zip(&self.axes)
+            .map(|(n, a)| {
+                if a.count == 1 {
+                    format!("{n}={}", a.start)
+                } else {
+                    format!("{n}={}:{}:{}", a.start, a.stop, a.count)
+                }
+            })
+            .collect();
+        f.write_str(&parts.join(","))
+    }
+}
+
+fn parse_num(axis: &str, s: &str) -> Result<f64> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| Error::invalid(format!("grid axis {axis}"), format!("{s:?}"), "is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::invalid(format!("grid axis {axis}"), format!("{s:?}"), "must be finite"))
+    }
+}
+
+fn parse_axis(name: &str, val: &str) -> Result<Axis> {
+    let parts: Vec<&str> = val.split(':').collect();
+    match parts.as_slice() {
+        [v] => Ok(Axis { named: true, ..Axis::fixed(parse_num(name, v)?) }),
+        [a, b, c] => {
+            let (start, stop) = (parse_num(name, a)?, parse_num(name, b)?);
+            let count: u64 = c.trim().parse().map_err(|_| {
+                Error::invalid(format!("grid axis {name}"), format!("count {c:?}"), "must be a whole number >= 1")
+            })?;
+            if count == 0 {
+                return Err(Error::invalid(format!("grid axis {name}"), format!("{val:?}"), "count must be >= 1"));
+            }
+            if count == 1 && start != stop {
+                return Err(Error::invalid(
+                    format!("grid axis {name}"),
+                    format!("{val:?}"),
+                    "count 1 needs start == stop (or write a single value)",
+                ));
+            }
+            Ok(Axis { start, stop, count, named: true })
+        }
+        _ => Err(Error::invalid(format!("grid axis {name}"), format!("{val:?}"), "must be VALUE or START:STOP:COUNT")),
+    }
+}
+
+/// Shard `k` of `n` (1-based): the contiguous pose-id block `[⌊(k−1)P/n⌋, ⌊kP/n⌋)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// 1-based index.
+    pub index: u64,
+    /// Number of shards.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole grid.
+    pub fn whole() -> Self {
+        Shard { index: 1, count: 1 }
+    }
+    /// The pose ids of this shard of a grid of `total` poses.
+    pub fn range(&self, total: u64) -> Range<u64> {
+        let at = |k: u64| ((u128::from(k) * u128::from(total)) / u128::from(self.count)) as u64;
+        at(self.index - 1)..at(self.index)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || Error::invalid("shard", format!("{s:?}"), "must be K/N with 1 <= K <= N");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let k: u64 = k.trim().parse().map_err(|_| bad())?;
+        let n: u64 = n.trim().parse().map_err(|_| bad())?;
+        if k == 0 || n == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { index: k, count: n })
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}

@@ -1,0 +1,187 @@
+//! Harmonic screws (`K s = μ² N s`) and damped eigen-solutions (`(λ²N + λD + K) z = 0`).
+
+use crate::error::{Error, Result};
+use crate::linalg::{cmp_complex, fix_sign, general_eigen, sym_eigen};
+use crate::math::{Complex, Mat6};
+
+/// Ball's harmonic screws of the undamped system `N z̈ + K z = 0`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HarmonicModes {
+    /// `μᵢ²`, ascending, (rad/s)²; tiny negative round-off clamped to 0.
+    pub mu_squared: [f64; 6],
+    /// `μᵢ`, ascending, rad/s.
+    pub frequencies_rad_s: [f64; 6],
+    /// Harmonic screws (columns, `(ω; v)`, in the frame of the `K`, `N` given), normalised
+    /// `sᵢᵀ N sᵢ = 1` (so `sᵢᵀ K sᵢ = μᵢ²`), largest-|·| component positive.
+    pub screws: Mat6,
+}
+
+impl HarmonicModes {
+    /// `μ_min`, rad/s.
+    pub fn mu_min(&self) -> f64 {
+        self.frequencies_rad_s[0]
+    }
+    /// `μ_max`, rad/s.
+    pub fn mu_max(&self) -> f64 {
+        self.frequencies_rad_s[5]
+    }
+    /// Frequencies in Hz, ascending.
+    pub fn frequencies_hz(&self) -> [f64; 6] {
+        self.frequencies_rad_s.map(|w| w / std::f64::consts::TAU)
+    }
+}
+
+/// Solve `K s = μ² N s` with `N` positive definite: Cholesky `N = LLᵀ`, then the symmetric
+/// problem `L⁻¹ K L⁻ᵀ y = μ² y`, `s = L⁻ᵀ y`.
+pub fn harmonic_modes(k: &Mat6, n: &Mat6) -> Result<HarmonicModes> {
+    let chol = n.cholesky().ok_or_else(|| Error::Numerical("inertia matrix is not positive definite".into()))?;
+    let l = chol.l();
+    let linv = l.try_inverse().ok_or_else(|| Error::Numerical("inertia matrix Cholesky factor is singular".into()))?;
+    let a = linv * k * linv.transpose();
+    let (vals, vecs) = sym_eigen(&a, "L⁻¹KL⁻ᵀ")?;
+    let mu_squared = vals.map(|v| v.max(0.0));
+    let mut screws = linv.transpose() * vecs;
+    for j in 0..6 {
+        let s = fix_sign(screws.column(j).into_owned());
+        screws.set_column(j, &s);
+    }
+    Ok(HarmonicModes { mu_squared, frequencies_rad_s: mu_squared.map(f64::sqrt), screws })
+}
+
+/// The two eigenvalues `λ = −μ²ξ/2 ± (μ/2)√(μ²ξ² − 4)` of one harmonic screw under
+/// proportional damping `D = ξK`, the `+` root first. Computed without cancellation (the
+/// small real root as `μ²/λ₋`).
+pub fn proportional_pair(mu: f64, xi: f64) -> (Complex, Complex) {
+    let disc = mu * mu * xi * xi - 4.0;
+    let a = -mu * mu * xi / 2.0;
+    if disc < 0.0 {
+        let b = mu / 2.0 * (-disc).sqrt();
+        (Complex::new(a, b), Complex::new(a, -b))
+    } else {
+        let lm = a - mu / 2.0 * disc.sqrt();
+        let lp = if lm == 0.0 { 0.0 } else { mu * mu / lm };
+        (Complex::new(lp, 0.0), Complex::new(lm, 0.0))
+    }
+}
+
+/// The 12 damped eigen-solutions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DampedModes {
+    /// The 12 characteristic values `λ`, sorted by real part then imaginary part, 1/s.
+    pub eigenvalues: [Complex; 12],
+    /// Modal damping ratios, one per mode, in order of ascending natural frequency. In the
+    /// proportional case `ζᵢ = ξμᵢ/2` exactly; in the general case `−Re λ/|λ|` for an
+    /// oscillating pair and `(|λa| + |λb|)/(2√(λaλb))` for a real pair (the real roots
+    /// paired slow-with-slow, which is exact in the proportional case).
+    pub damping_ratios: [f64; 6],
+    /// Slowest decay rate `−max Re λ`, 1/s: how fast the last vibration dies.
+    pub decay_min_per_s: f64,
+    /// `ξ` when `D = ξK` and the closed form was used.
+    pub proportional_xi: Option<f64>,
+}
+
+impl DampedModes {
+    /// Least damping ratio.
+    pub fn zeta_min(&self) -> f64 {
+        self.damping_ratios.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+    /// Whether all 12 eigenvalues are real (no oscillation), with relative tolerance `tol`.
+    pub fn all_real(&self, tol: f64) -> bool {
+        self.eigenvalues.iter().all(|l| l.im.abs() <= tol * l.norm())
+    }
+}
+
+/// Proportional damping `D = ξK`: closed form from the harmonic frequencies.
+pub fn damped_proportional(modes: &HarmonicModes, xi: f64) -> DampedModes {
+    let mut ev = [Complex::new(0.0, 0.0); 12];
+    for (i, &mu) in modes.frequencies_rad_s.iter().enumerate() {
+        let (a, b) = proportional_pair(mu, xi);
+        ev[2 * i] = a;
+        ev[2 * i + 1] = b;
+    }
+    ev.sort_by(cmp_complex);
+    let decay = -ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    DampedModes {
+        eigenvalues: ev,
+        damping_ratios: modes.frequencies_rad_s.map(|mu| xi * mu / 2.0),
+        decay_min_per_s: decay.max(0.0),
+        proportional_xi: Some(xi),
+    }
+}
+
+/// The general damped problem through the 12×12 first-order form
+/// `q̇ = A q`, `q = (z; ż)`, `A = [[0, I], [−N⁻¹K, −N⁻¹D]]`.
+#[derive(Clone, Debug)]
+pub struct GeneralSolution {
+    /// Eigenvalues and the `z` part of their eigenvectors (complex screws), sorted as in
+    /// [`DampedModes::eigenvalues`].
+    pub pairs: Vec<(Complex, [Complex; 6])>,
+    /// The summary.
+    pub modes: DampedModes,
+}
+
+/// The first-order state matrix `A = [[0, I], [−N⁻¹K, −N⁻¹D]]` (12×12, row-major closure).
+pub fn first_order_matrix(k: &Mat6, d: &Mat6, n: &Mat6) -> Result<[[f64; 12]; 12]> {
+    let chol = n.cholesky().ok_or_else(|| Error::Numerical("inertia matrix is not positive definite".into()))?;
+    let nk = chol.solve(k);
+    let nd = chol.solve(d);
+    let mut a = [[0.0; 12]; 12];
+    for i in 0..6 {
+        a[i][i + 6] = 1.0;
+        for j in 0..6 {
+            a[i + 6][j] = -nk[(i, j)];
+            a[i + 6][j + 6] = -nd[(i, j)];
+        }
+    }
+    Ok(a)
+}
+
+/// Solve `(λ²N + λD + K) z = 0` for any symmetric `D` (faer's general eigensolver on the
+/// 12×12 first-order form).
+pub fn damped_general(k: &Mat6, d: &Mat6, n: &Mat6) -> Result<GeneralSolution> {
+    let a = first_order_matrix(k, d, n)?;
+    let (vals, vecs) = general_eigen(12, |i, j| a[i][j], "the 12×12 first-order matrix")?;
+    let mut pairs: Vec<(Complex, [Complex; 6])> =
+        vals.iter().zip(&vecs).map(|(l, v)| (*l, std::array::from_fn(|i| v[i]))).collect();
+    pairs.sort_by(|a, b| cmp_complex(&a.0, &b.0));
+    let mut ev = [Complex::new(0.0, 0.0); 12];
+    for (e, p) in ev.iter_mut().zip(&pairs) {
+        *e = p.0;
+    }
+    // clean conjugate pairs and tiny imaginary parts so that the output is exactly symmetric
+    let scale = ev.iter().map(|l| l.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    for l in &mut ev {
+        if l.im.abs() <= 1e-7 * l.norm() || l.im.abs() <= 1e-14 * scale {
+            l.im = 0.0;
+        }
+    }
+    let decay = -ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let damping_ratios = general_damping_ratios(&ev, scale);
+    Ok(GeneralSolution {
+        pairs,
+        modes: DampedModes { eigenvalues: ev, damping_ratios, decay_min_per_s: decay.max(0.0), proportional_xi: None },
+    })
+}
+
+fn general_damping_ratios(ev: &[Complex; 12], scale: f64) -> [f64; 6] {
+    // (natural frequency, ζ) per mode
+    let mut modes: Vec<(f64, f64)> = Vec::with_capacity(6);
+    for l in ev.iter().filter(|l| l.im > 0.0) {
+        let w = l.norm();
+        modes.push((w, if w > 0.0 { -l.re / w } else { 0.0 }));
+    }
+    let mut reals: Vec<f64> = ev.iter().filter(|l| l.im == 0.0).map(|l| -l.re).collect();
+    reals.sort_by(f64::total_cmp);
+    let h = reals.len() / 2;
+    for i in 0..h {
+        let (a, b) = (reals[i].max(0.0), reals[h + i].max(0.0));
+        let w = (a * b).sqrt();
+        modes.push((w, if w > 1e-12 * scale { (a + b) / (2.0 * w) } else { 0.0 }));
+    }
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut z = [0.0; 6];
+    for (zi, m) in z.iter_mut().zip(&modes) {
+        *zi = m.1;
+    }
+    z
+}

@@ -1,0 +1,488 @@
+//! The platform model: joints, payload, legs, home pose — validated on construction.
+
+use std::path::Path;
+
+use nalgebra::SymmetricEigen;
+
+use crate::config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
+use crate::error::{Error, Result, finite};
+use crate::math::{Mat3, Rot3, Vec3};
+use crate::pose::Pose;
+
+/// The moving platform with what it carries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Payload {
+    /// kg, > 0.
+    pub mass: f64,
+    /// Centre of mass in the platform frame, m.
+    pub com: Vec3,
+    /// Inertia about the centre of mass in platform axes, kg m²: symmetric, positive
+    /// definite, principal moments obeying the triangle inequality.
+    pub inertia: Mat3,
+    principal_moments: Vec3,
+    principal_axes: Rot3,
+}
+
+impl Payload {
+    /// A validated payload.
+    pub fn new(mass: f64, com: Vec3, inertia: Mat3) -> Result<Self> {
+        finite("payload.mass", mass)?;
+        if mass <= 0.0 {
+            return Err(Error::invalid("payload.mass", mass, "must be > 0 kg"));
+        }
+        for (i, c) in com.iter().enumerate() {
+            finite(&format!("payload.com[{i}]"), *c)?;
+        }
+        for (k, v) in inertia.iter().enumerate() {
+            finite(&format!("payload.inertia[{}][{}]", k % 3, k / 3), *v)?;
+        }
+        let scale = inertia.abs().max().max(f64::MIN_POSITIVE);
+        if (inertia - inertia.transpose()).abs().max() > 1e-9 * scale {
+            return Err(Error::invalid("payload.inertia", fmt_mat3(&inertia), "must be symmetric"));
+        }
+        let sym = (inertia + inertia.transpose()) * 0.5;
+        let eig = SymmetricEigen::try_new(sym, 1e-15, 1000)
+            .ok_or_else(|| Error::Numerical("eigen-decomposition of payload.inertia did not converge".into()))?;
+        let mut idx = [0usize, 1, 2];
+        idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let moments = Vec3::new(eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]);
+        if moments[0] <= 0.0 {
+            return Err(Error::invalid(
+                "payload.inertia",
+                fmt_mat3(&inertia),
+                format!("must be positive definite (least principal moment {:e} kg m²)", moments[0]),
+            ));
+        }
+        if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9) {
+            return Err(Error::invalid(
+                "payload.inertia",
+                fmt_mat3(&inertia),
+                format!(
+                    "is not physically realisable: principal moments {:e}, {:e}, {:e} break the triangle inequality I1 + I2 >= I3",
+                    moments[0], moments[1], moments[2]
+                ),
+            ));
+        }
+        let mut axes = Mat3::from_columns(&[
+            eig.eigenvectors.column(idx[0]).into_owned(),
+            eig.eigenvectors.column(idx[1]).into_owned(),
+            eig.eigenvectors.column(idx[2]).into_owned(),
+        ]);
+        // deterministic signs (largest-|·| component positive) then a right-handed triad
+        for j in 0..3 {
+            let c = axes.column(j);
+            let imax = c.iamax();
+            if c[imax] < 0.0 {
+                axes.column_mut(j).neg_mut();
+            }
+        }
+        if axes.determinant() < 0.0 {
+            axes.column_mut(2).neg_mut();
+        }
+        let principal_axes = Rot3::from_matrix_unchecked(axes);
+        Ok(Payload { mass, com, inertia: sym, principal_moments: moments, principal_axes })
+    }
+
+    /// Principal moments about the centre of mass, ascending, kg m².
+    pub fn principal_moments(&self) -> Vec3 {
+        self.principal_moments
+    }
+
+    /// Principal axes (columns) in platform axes, in the order of
+    /// [`principal_moments`](Self::principal_moments), right-handed.
+    pub fn principal_axes(&self) -> Rot3 {
+        self.principal_axes
+    }
+}
+
+/// Leg stiffness, damping and stroke.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Legs {
+    /// Axial stiffness `kᵢ` of each leg, N/m, > 0.
+    pub stiffness: [f64; 6],
+    /// Viscous damping `δᵢ` of each leg, N s/m, ≥ 0.
+    pub damping: [f64; 6],
+    /// Shortest allowed leg length, m.
+    pub length_min: Option<f64>,
+    /// Longest allowed leg length, m.
+    pub length_max: Option<f64>,
+}
+
+impl Legs {
+    /// Validated legs.
+    pub fn new(
+        stiffness: [f64; 6],
+        damping: [f64; 6],
+        length_min: Option<f64>,
+        length_max: Option<f64>,
+    ) -> Result<Self> {
+        for (i, &k) in stiffness.iter().enumerate() {
+            let f = format!("legs.stiffness[{i}]");
+            finite(&f, k)?;
+            if k <= 0.0 {
+                return Err(Error::invalid(f, k, "must be > 0 N/m"));
+            }
+        }
+        for (i, &d) in damping.iter().enumerate() {
+            let f = format!("legs.damping[{i}]");
+            finite(&f, d)?;
+            if d < 0.0 {
+                return Err(Error::invalid(f, d, "must be >= 0 N s/m"));
+            }
+        }
+        if let Some(l) = length_min {
+            finite("legs.length_min", l)?;
+            if l < 0.0 {
+                return Err(Error::invalid("legs.length_min", l, "must be >= 0 m"));
+            }
+        }
+        if let Some(l) = length_max {
+            finite("legs.length_max", l)?;
+            if l <= 0.0 {
+                return Err(Error::invalid("legs.length_max", l, "must be > 0 m"));
+            }
+        }
+        if let (Some(a), Some(b)) = (length_min, length_max)
+            && a >= b
+        {
+            return Err(Error::invalid(
+                "legs.length_min",
+                format!("{a} >= legs.length_max {b}"),
+                "must be < legs.length_max",
+            ));
+        }
+        Ok(Legs { stiffness, damping, length_min, length_max })
+    }
+
+    /// `ξ = δ/k` when it is the same for every leg (relative tolerance `1e-12`): the paper's
+    /// proportional case `D = ξK`. `None` otherwise.
+    pub fn proportional_xi(&self) -> Option<f64> {
+        let xi0 = self.damping[0] / self.stiffness[0];
+        let same = (0..6).all(|i| {
+            let xi = self.damping[i] / self.stiffness[i];
+            (xi - xi0).abs() <= 1e-12 * xi0.abs().max(xi.abs())
+        });
+        same.then_some(xi0)
+    }
+
+    /// Whether a leg of this length is inside the stroke.
+    pub fn in_stroke(&self, length: f64) -> bool {
+        self.length_min.is_none_or(|l| length >= l) && self.length_max.is_none_or(|l| length <= l)
+    }
+}
+
+/// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Platform {
+    /// For reports and metadata.
+    pub name: String,
+    /// Base joints `aᵢ`, base frame, m.
+    pub base_joints: [Vec3; 6],
+    /// Platform joints `bᵢᴾ`, platform frame, m.
+    pub platform_joints: [Vec3; 6],
+    /// The moving body.
+    pub payload: Payload,
+    /// The six legs.
+    pub legs: Legs,
+    /// Home pose: unnamed grid axes stay here.
+    pub home: Pose,
+}
+
+/// Parameters of the symmetric 6-6 generator (m and degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Symmetric {
+    /// m.
+    pub base_radius: f64,
+    /// m.
+    pub platform_radius: f64,
+    /// deg.
+    pub base_gap_deg: f64,
+    /// deg.
+    pub platform_gap_deg: f64,
+}
+
+impl Symmetric {
+    /// The joints: leg `2k` joins the base joint at `120k° − g_b/2` to the platform joint at
+    /// `120k° − (60° − g_p/2)`, leg `2k+1` joins `120k° + g_b/2` to `120k° + (60° − g_p/2)`.
+    pub fn joints(&self) -> Result<([Vec3; 6], [Vec3; 6])> {
+        let f = [
+            ("geometry.symmetric.base_radius", self.base_radius),
+            ("geometry.symmetric.platform_radius", self.platform_radius),
+            ("geometry.symmetric.base_gap_deg", self.base_gap_deg),
+            ("geometry.symmetric.platform_gap_deg", self.platform_gap_deg),
+        ];
+        for (n, v) in f {
+            finite(n, v)?;
+        }
+        for (n, v) in &f[..2] {
+            if *v <= 0.0 {
+                return Err(Error::invalid(*n, v, "must be > 0 m"));
+            }
+        }
+        for (n, v) in &f[2..] {
+            if !(0.0..120.0).contains(v) {
+                return Err(Error::invalid(*n, v, "must be in [0, 120) degrees"));
+            }
+        }
+        let at = |r: f64, deg: f64| {
+            let t = deg.to_radians();
+            Vec3::new(r * t.cos(), r * t.sin(), 0.0)
+        };
+        let mut a = [Vec3::zeros(); 6];
+        let mut b = [Vec3::zeros(); 6];
+        for k in 0..3 {
+            let c = 120.0 * k as f64;
+            let half_b = self.base_gap_deg / 2.0;
+            let half_p = 60.0 - self.platform_gap_deg / 2.0;
+            a[2 * k] = at(self.base_radius, c - half_b);
+            a[2 * k + 1] = at(self.base_radius, c + half_b);
+            b[2 * k] = at(self.platform_radius, c - half_p);
+            b[2 * k + 1] = at(self.platform_radius, c + half_p);
+        }
+        Ok((a, b))
+    }
+}
+
+impl Platform {
+    /// A validated platform. A leg of zero length at the home pose is an error; coincident
+    /// joints (3-3, 6-3 designs) are legal.
+    pub fn new(
+        name: impl Into<String>,
+        base_joints: [Vec3; 6],
+        platform_joints: [Vec3; 6],
+        payload: Payload,
+        legs: Legs,
+        home: Pose,
+    ) -> Result<Self> {
+        for (side, joints) in [("geometry.base_joints", &base_joints), ("geometry.platform_joints", &platform_joints)] {
+            for (i, j) in joints.iter().enumerate() {
+                for (c, v) in j.iter().enumerate() {
+                    finite(&format!("{side}[{i}][{c}]"), *v)?;
+                }
+            }
+        }
+        home.validate().map_err(|_| Error::invalid("home", format!("{:?}", home.to_array()), "must be finite"))?;
+        let p = Platform { name: name.into(), base_joints, platform_joints, payload, legs, home };
+        for i in 0..6 {
+            let l = (home.transform_point(&p.platform_joints[i]) - p.base_joints[i]).norm();
+            if l <= 1e-12 {
+                return Err(Error::invalid(
+                    format!("leg {} at home", i + 1),
+                    format!("length {l:e} m"),
+                    "a leg of zero length has no direction",
+                ));
+            }
+        }
+        Ok(p)
+    }
+
+    /// The embedded default platform of DESIGN §4: symmetric 6-6, base radius 0.5 m,
+    /// platform radius 0.3 m, both gaps 20°; 50 kg, centre of mass (0, 0, 0.05) m,
+    /// inertia diag(2, 2, 3.5) kg m²; every leg k = 2·10⁷ N/m, δ = 8·10⁴ N s/m; stroke
+    /// 0.55–0.85 m; home (0, 0, 0.6) m, level.
+    pub fn default_platform() -> Self {
+        Self::from_file(Self::default_file()).expect("the embedded default platform is valid")
+    }
+
+    /// The default platform as a file structure (what `stewart-sweep init` writes).
+    pub fn default_file() -> PlatformFile {
+        PlatformFile {
+            name: Some("default-6-6".into()),
+            geometry: GeometryFile {
+                symmetric: Some(SymmetricFile {
+                    base_radius: 0.5,
+                    platform_radius: 0.3,
+                    base_gap_deg: 20.0,
+                    platform_gap_deg: 20.0,
+                }),
+                ..GeometryFile::default()
+            },
+            payload: PayloadFile {
+                mass: 50.0,
+                com: [0.0, 0.0, 0.05],
+                inertia: [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.5]],
+            },
+            legs: LegsFile {
+                stiffness: PerLeg::One(2.0e7),
+                damping: PerLeg::One(8.0e4),
+                length_min: Some(0.55),
+                length_max: Some(0.85),
+            },
+            home: Some(HomeFile { position: [0.0, 0.0, 0.6], rpy_deg: [0.0, 0.0, 0.0] }),
+        }
+    }
+
+    /// Validate and normalise a parsed platform file.
+    pub fn from_file(f: PlatformFile) -> Result<Self> {
+        let g = &f.geometry;
+        let (a, b) = match (&g.base_joints, &g.platform_joints, &g.symmetric) {
+            (None, None, Some(s)) => Symmetric {
+                base_radius: s.base_radius,
+                platform_radius: s.platform_radius,
+                base_gap_deg: s.base_gap_deg,
+                platform_gap_deg: s.platform_gap_deg,
+            }
+            .joints()?,
+            (Some(a), Some(b), None) => {
+                (six_points("geometry.base_joints", a)?, six_points("geometry.platform_joints", b)?)
+            }
+            (_, _, Some(_)) => {
+                return Err(Error::invalid(
+                    "geometry",
+                    "both joints and [geometry.symmetric]",
+                    "give either explicit joints or the symmetric generator, not both",
+                ));
+            }
+            (Some(_), None, None) => {
+                return Err(Error::invalid(
+                    "geometry.platform_joints",
+                    "missing",
+                    "is required with geometry.base_joints",
+                ));
+            }
+            (None, Some(_), None) => {
+                return Err(Error::invalid(
+                    "geometry.base_joints",
+                    "missing",
+                    "is required with geometry.platform_joints",
+                ));
+            }
+            (None, None, None) => {
+                return Err(Error::invalid(
+                    "geometry",
+                    "empty",
+                    "give base_joints and platform_joints, or [geometry.symmetric]",
+                ));
+            }
+        };
+        let p = &f.payload;
+        let inertia = Mat3::from_fn(|r, c| p.inertia[r][c]);
+        let payload = Payload::new(p.mass, Vec3::from(p.com), inertia)?;
+        let legs = Legs::new(
+            per_leg("legs.stiffness", &f.legs.stiffness)?,
+            per_leg("legs.damping", &f.legs.damping)?,
+            f.legs.length_min,
+            f.legs.length_max,
+        )?;
+        let home = match f.home {
+            None => Pose::default(),
+            Some(h) => {
+                for (i, v) in h.position.iter().chain(h.rpy_deg.iter()).enumerate() {
+                    finite(
+                        &format!(
+                            "home.{}",
+                            ["position[0]", "position[1]", "position[2]", "rpy_deg[0]", "rpy_deg[1]", "rpy_deg[2]"][i]
+                        ),
+                        *v,
+                    )?;
+                }
+                let [r, pi, y] = h.rpy_deg.map(f64::to_radians);
+                Pose::from_xyz_rpy(h.position[0], h.position[1], h.position[2], r, pi, y)
+            }
+        };
+        Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)
+    }
+
+    /// Parse a TOML platform file (errors carry the line and column).
+    pub fn from_toml_str(s: &str) -> Result<Self> {
+        let f: PlatformFile =
+            toml::from_str(s).map_err(|e| Error::Syntax { format: "TOML", message: e.to_string() })?;
+        Self::from_file(f)
+    }
+
+    /// Parse a JSON platform file with the same fields.
+    pub fn from_json_str(s: &str) -> Result<Self> {
+        let f: PlatformFile =
+            serde_json::from_str(s).map_err(|e| Error::Syntax { format: "JSON", message: e.to_string() })?;
+        Self::from_file(f)
+    }
+
+    /// Read a platform file: JSON if the extension is `.json`, TOML otherwise.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let s = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
+            Self::from_json_str(&s)
+        } else {
+            Self::from_toml_str(&s)
+        }
+    }
+
+    /// The normalised file: explicit joints, six values per leg. Parses back to an equal
+    /// platform.
+    pub fn to_file(&self) -> PlatformFile {
+        let pts = |j: &[Vec3; 6]| j.iter().map(|v| [v.x, v.y, v.z]).collect::<Vec<_>>();
+        let (r, p, y) = self.home.rotation.euler_angles();
+        let i = &self.payload.inertia;
+        PlatformFile {
+            name: Some(self.name.clone()),
+            geometry: GeometryFile {
+                base_joints: Some(pts(&self.base_joints)),
+                platform_joints: Some(pts(&self.platform_joints)),
+                symmetric: None,
+            },
+            payload: PayloadFile {
+                mass: self.payload.mass,
+                com: [self.payload.com.x, self.payload.com.y, self.payload.com.z],
+                inertia: [
+                    [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
+                    [i[(1, 0)], i[(1, 1)], i[(1, 2)]],
+                    [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
+                ],
+            },
+            legs: LegsFile {
+                stiffness: PerLeg::Each(self.legs.stiffness.to_vec()),
+                damping: PerLeg::Each(self.legs.damping.to_vec()),
+                length_min: self.legs.length_min,
+                length_max: self.legs.length_max,
+            },
+            home: Some(HomeFile {
+                position: [self.home.position.x, self.home.position.y, self.home.position.z],
+                rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+            }),
+        }
+    }
+
+    /// The normalised platform as compact JSON (for file metadata).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(&self.to_file()).expect("a platform file always serialises")
+    }
+}
+
+impl Default for Platform {
+    fn default() -> Self {
+        Self::default_platform()
+    }
+}
+
+fn six_points(field: &str, pts: &[[f64; 3]]) -> Result<[Vec3; 6]> {
+    if pts.len() != 6 {
+        return Err(Error::invalid(field, format!("{} joints", pts.len()), "must list exactly 6 joints"));
+    }
+    Ok(std::array::from_fn(|i| Vec3::from(pts[i])))
+}
+
+fn per_leg(field: &str, v: &PerLeg) -> Result<[f64; 6]> {
+    match v {
+        PerLeg::One(x) => Ok([*x; 6]),
+        PerLeg::Each(xs) if xs.len() == 6 => Ok(std::array::from_fn(|i| xs[i])),
+        PerLeg::Each(xs) => {
+            Err(Error::invalid(field, format!("{} values", xs.len()), "must be one number or exactly 6"))
+        }
+    }
+}
+
+fn fmt_mat3(m: &Mat3) -> String {
+    format!(
+        "[[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]]",
+        m[(0, 0)],
+        m[(0, 1)],
+        m[(0, 2)],
+        m[(1, 0)],
+        m[(1, 1)],
+        m[(1, 2)],
+        m[(2, 0)],
+        m[(2, 1)],
+        m[(2, 2)]
+    )
+}

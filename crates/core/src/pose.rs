@@ -1,0 +1,64 @@
+//! The pose of the moving platform.
+
+use crate::error::{Error, Result, finite};
+use crate::math::{Rot3, Vec3};
+
+/// Position `p` of the platform frame's origin in the base frame (m) and orientation
+/// `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (rad). A point `bᴾ` given in the platform frame sits
+/// at `p + R bᴾ` in the base frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Origin of the platform frame in the base frame, m.
+    pub position: Vec3,
+    /// Axes of the platform frame in the base frame.
+    pub rotation: Rot3,
+}
+
+impl Pose {
+    /// From `x, y, z` (m) and `roll, pitch, yaw` (rad), `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+    ///
+    /// ```
+    /// let p = stewart_vib::Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    /// let b = p.transform_point(&nalgebra::Vector3::x());
+    /// assert!((b - nalgebra::Vector3::new(0.0, 1.0, 0.6)).norm() < 1e-15);
+    /// ```
+    pub fn from_xyz_rpy(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> Self {
+        Pose { position: Vec3::new(x, y, z), rotation: Rot3::from_euler_angles(roll, pitch, yaw) }
+    }
+
+    /// From `[x, y, z, roll, pitch, yaw]` (m, rad); error on a non-finite entry.
+    pub fn try_from_array(a: [f64; 6]) -> Result<Self> {
+        const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+        for (n, v) in NAMES.iter().zip(a) {
+            finite(&format!("pose {n}"), v)?;
+        }
+        Ok(Self::from_xyz_rpy(a[0], a[1], a[2], a[3], a[4], a[5]))
+    }
+
+    /// `[x, y, z, roll, pitch, yaw]` (m, rad). Roll/pitch/yaw are nalgebra's `euler_angles`
+    /// (pitch in `[−π/2, π/2]`).
+    pub fn to_array(&self) -> [f64; 6] {
+        let (r, p, y) = self.rotation.euler_angles();
+        [self.position.x, self.position.y, self.position.z, r, p, y]
+    }
+
+    /// A point given in the platform frame, in the base frame: `p + R bᴾ`.
+    pub fn transform_point(&self, b: &Vec3) -> Vec3 {
+        self.position + self.rotation * b
+    }
+
+    /// Error unless position and rotation are finite.
+    pub fn validate(&self) -> Result<()> {
+        if self.position.iter().chain(self.rotation.matrix().iter()).all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::invalid("pose", format!("{:?}", self.to_array()), "must be finite"))
+        }
+    }
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Pose { position: Vec3::zeros(), rotation: Rot3::identity() }
+    }
+}
