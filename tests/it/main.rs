@@ -1,1 +1,12 @@
-fn main() {}
+//! Cross-crate integration tests of the core model: every quantity checked against the same
+//! quantity computed another way.
+
+mod common;
+mod errors;
+mod frames;
+mod inertia;
+mod integration;
+mod modes;
+mod overdamping;
+mod singular;
+mod stiffness;

@@ -72,7 +72,9 @@ pub struct DampedModes {
     /// Modal damping ratios, one per mode, in order of ascending natural frequency. In the
     /// proportional case `ζᵢ = ξμᵢ/2` exactly; in the general case `−Re λ/|λ|` for an
     /// oscillating pair and `(|λa| + |λb|)/(2√(λaλb))` for a real pair (the real roots
-    /// paired slow-with-slow, which is exact in the proportional case).
+    /// sorted by magnitude and split into a slow and a fast half, the slowest slow root
+    /// paired with the fastest fast root — exact in the proportional case, where the slow
+    /// roots fall from `2/ξ` towards `1/ξ` as μ rises while the fast ones grow).
     pub damping_ratios: [f64; 6],
     /// Slowest decay rate `−max Re λ`, 1/s: how fast the last vibration dies.
     pub decay_min_per_s: f64,
@@ -174,7 +176,8 @@ fn general_damping_ratios(ev: &[Complex; 12], scale: f64) -> [f64; 6] {
     reals.sort_by(f64::total_cmp);
     let h = reals.len() / 2;
     for i in 0..h {
-        let (a, b) = (reals[i].max(0.0), reals[h + i].max(0.0));
+        // slow roots lie in [1/ξ, 2/ξ] and *fall* with μ; fast ones rise: pair in reverse
+        let (a, b) = (reals[h - 1 - i].max(0.0), reals[h + i].max(0.0));
         let w = (a * b).sqrt();
         modes.push((w, if w > 1e-12 * scale { (a + b) / (2.0 * w) } else { 0.0 }));
     }

@@ -386,7 +386,7 @@ impl Platform {
     /// Parse a TOML platform file (errors carry the line and column).
     pub fn from_toml_str(s: &str) -> Result<Self> {
         let f: PlatformFile =
-            toml::from_str(s).map_err(|e| Error::Syntax { format: "TOML", message: e.to_string() })?;
+            toml::from_str(s).map_err(|e| Error::Syntax { format: "TOML", message: toml_message(s, &e) })?;
         Self::from_file(f)
     }
 
@@ -452,6 +452,20 @@ impl Platform {
 impl Default for Platform {
     fn default() -> Self {
         Self::default_platform()
+    }
+}
+
+/// One line: `at line L, column C: message` (toml's own Display spans several lines).
+fn toml_message(src: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().replace('\n', "; ");
+    match e.span() {
+        Some(span) => {
+            let before = &src[..span.start.min(src.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("at line {line}, column {col}: {msg}")
+        }
+        None => msg,
     }
 }
 

@@ -1,0 +1,174 @@
+//! Every bad input gives a typed error naming the field and the value, never a panic.
+
+use stewart_vib::{Error, Grid, Platform, Pose, Shard, parse_columns};
+
+const GOOD: &str = r#"
+name = "explicit"
+[geometry]
+base_joints = [[0.49, -0.087, 0.0], [0.49, 0.087, 0.0], [-0.17, 0.47, 0.0], [-0.32, 0.38, 0.0], [-0.32, -0.38, 0.0], [-0.17, -0.47, 0.0]]
+platform_joints = [[0.19, -0.23, 0.0], [0.19, 0.23, 0.0], [0.1, 0.28, 0.0], [-0.29, 0.05, 0.0], [-0.29, -0.05, 0.0], [0.1, -0.28, 0.0]]
+[payload]
+mass = 50.0
+com = [0.0, 0.0, 0.05]
+inertia = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.5]]
+[legs]
+stiffness = 2.0e7
+damping = 8.0e4
+length_min = 0.55
+length_max = 0.85
+[home]
+position = [0.0, 0.0, 0.6]
+rpy_deg = [0.0, 0.0, 0.0]
+"#;
+
+fn with(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "test bug: {from:?} not in the file");
+    GOOD.replacen(from, to, 1)
+}
+
+#[test]
+fn the_good_file_parses_and_round_trips() {
+    let p = Platform::from_toml_str(GOOD).unwrap();
+    let back = Platform::from_json_str(&p.to_json()).unwrap();
+    assert_eq!(p, back);
+    let toml_back = Platform::from_toml_str(&toml::to_string(&p.to_file()).unwrap()).unwrap();
+    assert_eq!(p, toml_back);
+}
+
+#[test]
+fn every_bad_platform_file_names_its_field_and_value() {
+    let cases: Vec<(&str, String, &[&str])> = vec![
+        (
+            "five base joints",
+            with("[[0.49, -0.087, 0.0], [0.49, 0.087, 0.0], ", "[[0.49, 0.087, 0.0], "),
+            &["geometry.base_joints", "5 joints"],
+        ),
+        ("a joint with two coordinates", with("[0.19, -0.23, 0.0]", "[0.19, -0.23]"), &["TOML", "line"]),
+        ("NaN coordinate", with("[0.19, -0.23, 0.0]", "[nan, -0.23, 0.0]"), &["geometry.platform_joints[0][0]", "NaN"]),
+        ("infinite mass", with("mass = 50.0", "mass = inf"), &["payload.mass", "inf"]),
+        ("zero mass", with("mass = 50.0", "mass = 0.0"), &["payload.mass", "got 0"]),
+        ("negative mass", with("mass = 50.0", "mass = -3.0"), &["payload.mass", "-3"]),
+        (
+            "asymmetric inertia",
+            with("[[2.0, 0.0, 0.0], [0.0, 2.0", "[[2.0, 0.5, 0.0], [0.0, 2.0"),
+            &["payload.inertia", "symmetric", "0.5"],
+        ),
+        (
+            "indefinite inertia",
+            with("[0.0, 0.0, 3.5]", "[0.0, 0.0, -3.5]"),
+            &["payload.inertia", "positive definite", "-3.5"],
+        ),
+        ("unrealisable inertia", with("[0.0, 0.0, 3.5]", "[0.0, 0.0, 4.5]"), &["payload.inertia", "triangle", "4.5"]),
+        ("zero stiffness", with("stiffness = 2.0e7", "stiffness = 0.0"), &["legs.stiffness[0]", "> 0"]),
+        (
+            "one negative stiffness of six",
+            with("stiffness = 2.0e7", "stiffness = [2e7, 2e7, -1e7, 2e7, 2e7, 2e7]"),
+            &["legs.stiffness[2]", "-10000000"],
+        ),
+        (
+            "five stiffnesses",
+            with("stiffness = 2.0e7", "stiffness = [2e7, 2e7, 2e7, 2e7, 2e7]"),
+            &["legs.stiffness", "5 values"],
+        ),
+        ("negative damping", with("damping = 8.0e4", "damping = -1.0"), &["legs.damping[0]", "-1"]),
+        ("stroke min above max", with("length_min = 0.55", "length_min = 0.9"), &["legs.length_min", "0.9", "0.85"]),
+        ("stroke min equal to max", with("length_min = 0.55", "length_min = 0.85"), &["legs.length_min", "0.85"]),
+        ("zero-length leg", with("[0.19, -0.23, 0.0]", "[0.49, -0.087, -0.6]"), &["leg 1", "zero length"]),
+        ("unknown key", with("mass = 50.0", "mass = 50.0\ncolour = \"red\""), &["unknown field", "colour", "line"]),
+        ("unknown section", format!("{GOOD}\n[extra]\nx = 1\n"), &["unknown field", "extra"]),
+        ("TOML syntax error", with("mass = 50.0", "mass = = 50.0"), &["TOML", "line 7, column 8", "expected nothing"]),
+        (
+            "both geometry forms",
+            with(
+                "[payload]",
+                "[geometry.symmetric]\nbase_radius = 0.5\nplatform_radius = 0.3\nbase_gap_deg = 20\nplatform_gap_deg = 20\n[payload]",
+            ),
+            &["geometry", "not both"],
+        ),
+        ("NaN home", with("position = [0.0, 0.0, 0.6]", "position = [0.0, nan, 0.6]"), &["home.position[1]", "NaN"]),
+    ];
+    for (what, text, needles) in cases {
+        let err = Platform::from_toml_str(&text).expect_err(what);
+        let msg = err.to_string();
+        for n in needles {
+            assert!(msg.contains(n), "{what}: message {msg:?} should contain {n:?}");
+        }
+        match err {
+            Error::Invalid { .. } | Error::Syntax { .. } => {}
+            other => panic!("{what}: unexpected error kind {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn coincident_joints_are_legal() {
+    // a 6-3 platform: platform joints meet in pairs
+    let text = with(
+        "platform_joints = [[0.19, -0.23, 0.0], [0.19, 0.23, 0.0], [0.1, 0.28, 0.0], [-0.29, 0.05, 0.0], [-0.29, -0.05, 0.0], [0.1, -0.28, 0.0]]",
+        "platform_joints = [[0.3, 0.0, 0.0], [-0.15, 0.26, 0.0], [-0.15, 0.26, 0.0], [-0.15, -0.26, 0.0], [-0.15, -0.26, 0.0], [0.3, 0.0, 0.0]]",
+    );
+    let p = Platform::from_toml_str(&text).unwrap();
+    let a = p.analyze(&p.home, stewart_vib::FrameChoice::Com).unwrap();
+    assert!(a.modes.mu_min() > 0.0);
+}
+
+#[test]
+fn a_missing_file_names_its_path() {
+    let err = Platform::from_path("/nonexistent/platform.toml").unwrap_err();
+    assert!(err.to_string().contains("/nonexistent/platform.toml"), "{err}");
+}
+
+#[test]
+fn bad_grids_shards_columns_and_poses_are_errors() {
+    let home = Platform::default_platform().home;
+    for (spec, needle) in [
+        ("x=1:0:0", "count must be >= 1"),
+        ("x=a:b:3", "not a number"),
+        ("q=1", "unknown axis"),
+        ("x=0,x=1", "given twice"),
+        ("x=0:1:2.5", "whole number"),
+        ("x=0:1", "START:STOP:COUNT"),
+        ("x", "NAME=VALUE"),
+        ("x=nan", "finite"),
+        ("x=0:1:1", "count 1"),
+        ("x=0:1:100000,y=0:1:100000,z=0:1:100000,roll=0:1:100000", "2^64"),
+    ] {
+        let e = Grid::parse(spec, &home).expect_err(spec).to_string();
+        assert!(e.contains(needle), "{spec}: {e}");
+    }
+    for s in ["0/4", "5/4", "1", "a/b", "1/0"] {
+        let e = s.parse::<Shard>().expect_err(s).to_string();
+        assert!(e.contains("shard") && e.contains(s), "{s}: {e}");
+    }
+    let e = parse_columns("default,bogus").unwrap_err().to_string();
+    assert!(e.contains("bogus"), "{e}");
+    let e = Pose::try_from_array([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]).unwrap_err().to_string();
+    assert!(e.contains("pose y"), "{e}");
+    let e = "sideways".parse::<stewart_vib::FrameChoice>().unwrap_err().to_string();
+    assert!(e.contains("sideways"), "{e}");
+}
+
+#[test]
+fn grid_values_are_by_index_and_in_c_order() {
+    let home = Platform::default_platform().home;
+    let g = Grid::parse("x=-0.1:0.1:3,yaw=0:10:2", &home).unwrap();
+    assert_eq!(g.len(), 6);
+    // yaw fastest; z stays at home 0.6
+    let c: Vec<[f64; 6]> = (0..6).map(|i| g.coordinates(i)).collect();
+    assert_eq!(c[0], [-0.1, 0.0, 0.6, 0.0, 0.0, 0.0]);
+    assert_eq!(c[1], [-0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
+    assert_eq!(c[2], [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]);
+    assert_eq!(c[5], [0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
+    // by index: the 7th of 0:0.7:8 is exactly 0.6, not an accumulated 0.1+…
+    let g = Grid::parse("x=0:0.7:8", &home).unwrap();
+    assert_eq!(g.coordinates(6)[0], 0.7 * 6.0 / 7.0);
+    // shards partition the ids
+    let total = 1001;
+    let mut next = 0;
+    for k in 1..=7 {
+        let r = Shard { index: k, count: 7 }.range(total);
+        assert_eq!(r.start, next);
+        next = r.end;
+    }
+    assert_eq!(next, total);
+}
