@@ -1,0 +1,165 @@
+//! `stewart-sweep init`: an annotated platform file holding the embedded default platform's
+//! values (DESIGN §4), with explicit joints or the symmetric generator.
+
+use std::fmt::Write as _;
+
+use stewart_vib::{PerLeg, Platform};
+
+/// A TOML float that parses back to the same `f64` (always with a `.` or an exponent, so
+/// TOML never reads it as an integer).
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if x != 0.0 && !(1e-4..1e4).contains(&a) { format!("{x:e}") } else { format!("{x:?}") }
+}
+
+fn point(p: [f64; 3]) -> String {
+    format!("[{}, {}, {}]", num(p[0]), num(p[1]), num(p[2]))
+}
+
+fn per_leg(v: &PerLeg) -> String {
+    match v {
+        PerLeg::One(x) => num(*x),
+        PerLeg::Each(xs) => format!("[{}]", xs.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// The annotated file. `name` goes into the `name` field.
+pub(crate) fn platform_file(symmetric: bool, name: &str) -> String {
+    let file = Platform::default_file();
+    let platform = Platform::default_platform();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# A Stewart platform for stewart-vib / stewart-sweep (DESIGN §4), written by
+# `stewart-sweep init{}`. Units are SI (m, kg, s, N); angles in degrees.
+# Every field is read by stewart_vib::Platform::from_toml_str; unknown fields are errors.
+#
+# Frames: the base frame is fixed to the ground; the platform frame moves with the
+# platform. At a pose (x, y, z, roll, pitch, yaw) the platform frame's origin sits at
+# (x, y, z) in the base frame and its axes are R = Rz(yaw)·Ry(pitch)·Rx(roll).
+
+# A name for reports and for the metadata of sweep files.
+name = {:?}
+",
+        if symmetric { " --symmetric" } else { "" },
+        name
+    );
+    s.push_str("[geometry]\n");
+    if symmetric {
+        let g = file.geometry.symmetric.expect("the default platform uses the symmetric generator");
+        let _ = writeln!(
+            s,
+            "# The symmetric 6-6 generator (instead of explicit base_joints / platform_joints).
+# Base joints lie on a circle in the base frame's z = 0 plane, platform joints on a circle
+# in the platform frame's z = 0 plane. Base pair k (k = 0, 1, 2) sits at 120k° ± base_gap/2;
+# leg 2k goes to the platform joint at 120k° − (60° − platform_gap/2), leg 2k+1 to
+# 120k° + (60° − platform_gap/2). Angles from the x axis, counter-clockwise about z.
+[geometry.symmetric]
+base_radius = {}        # m, radius of the base joint circle
+platform_radius = {}    # m, radius of the platform joint circle
+base_gap_deg = {}      # degrees between the two joints of a base pair, in [0, 120)
+platform_gap_deg = {}  # degrees between the two joints of a platform pair, in [0, 120)
+",
+            num(g.base_radius),
+            num(g.platform_radius),
+            num(g.base_gap_deg),
+            num(g.platform_gap_deg)
+        );
+    } else {
+        s.push_str(
+            "# Explicit joints: leg i runs from base joint a_i to platform joint b_i (same order).
+# Use either these two lists or a [geometry.symmetric] table, not both.
+# base_joints: 6 points [x, y, z] in the base frame, m.
+base_joints = [\n",
+        );
+        for a in &platform.base_joints {
+            let _ = writeln!(s, "    {},", point([a.x, a.y, a.z]));
+        }
+        s.push_str("]\n# platform_joints: 6 points [x, y, z] in the platform frame, m.\nplatform_joints = [\n");
+        for b in &platform.platform_joints {
+            let _ = writeln!(s, "    {},", point([b.x, b.y, b.z]));
+        }
+        s.push_str("]\n\n");
+    }
+    let p = &file.payload;
+    let _ = writeln!(
+        s,
+        "# The moving platform together with everything it carries (rigid body).
+[payload]
+mass = {}             # kg, > 0
+com = {}  # centre of mass in the platform frame, m
+# Inertia tensor about the centre of mass, in platform-frame axes, kg m²: symmetric,
+# positive definite, principal moments obeying the triangle inequality I1 + I2 >= I3.
+inertia = [{}, {}, {}]
+",
+        num(p.mass),
+        point(p.com),
+        point(p.inertia[0]),
+        point(p.inertia[1]),
+        point(p.inertia[2])
+    );
+    let l = &file.legs;
+    let opt = |v: Option<f64>, what: &str| match v {
+        Some(v) => format!("{what} = {}", num(v)),
+        None => format!("# {what} = 0.0"),
+    };
+    let _ = writeln!(
+        s,
+        "# The legs: each an axial spring k and viscous dashpot delta between its joints
+# (massless). One number for all six legs, or a list of six (leg order as the joints).
+# Damping proportional to stiffness (the same xi = delta/k on every leg) is the paper's
+# case, with a closed-form solution, min_eig and margin; otherwise the general 12x12
+# solver and Duffin's condition are used.
+[legs]
+stiffness = {}     # k, N/m, > 0
+damping = {}       # delta, N s/m, >= 0 (here xi = delta/k = {} s)
+{}  # m, optional: shortest allowed leg (poses outside the stroke are unreachable)
+{}  # m, optional: longest allowed leg
+",
+        per_leg(&l.stiffness),
+        per_leg(&l.damping),
+        num(platform.legs.proportional_xi().unwrap_or(f64::NAN)),
+        opt(l.length_min, "length_min"),
+        opt(l.length_max, "length_max")
+    );
+    let h = file.home.unwrap_or(stewart_vib::HomeFile { position: [0.0; 3], rpy_deg: [0.0; 3] });
+    let _ = write!(
+        s,
+        "# The home pose: axes not named in a sweep's --grid (or inspect's --pose) stay here.
+[home]
+position = {}   # x, y, z of the platform frame origin in the base frame, m
+rpy_deg = {}    # roll, pitch, yaw, degrees: R = Rz(yaw)·Ry(pitch)·Rx(roll)
+",
+        point(h.position),
+        point(h.rpy_deg)
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_numbers_are_float_literals_that_round_trip() {
+        for x in [0.0, 2.0, 0.05, 2.0e7, 8.0e4, 0.4924038765061041, -0.08682408883346517, 1e-9] {
+            let t = num(x);
+            // a TOML float literal needs a '.' or an exponent, else it is an integer
+            assert!(t.contains('.') || t.contains('e'), "{t}");
+            assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{t}");
+        }
+    }
+
+    #[test]
+    fn both_forms_parse_back_to_the_default_platform() {
+        let d = Platform::default_platform();
+        for symmetric in [false, true] {
+            let text = platform_file(symmetric, "default-6-6");
+            let p = Platform::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+            assert_eq!(p, d, "symmetric = {symmetric}");
+            assert_eq!(text.lines().any(|l| l == "[geometry.symmetric]"), symmetric);
+        }
+        let p = Platform::from_toml_str(&platform_file(false, "hydraulic-6-6")).unwrap();
+        assert_eq!(p.name, "hydraulic-6-6");
+    }
+}

@@ -1,0 +1,208 @@
+//! The sweep's closing summary, accumulated row by row (memory does not grow with the grid):
+//! how much of the grid is reachable and over-damped, the pose closest to oscillating, and
+//! the damping that would over-damp every reachable pose — the paper's closing question.
+
+use std::fmt::Write as _;
+use std::time::Duration;
+
+use stewart_vib::Row;
+
+/// A pose worth naming, with the value that singles it out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Extreme {
+    /// The value (margin, or ξ required, s).
+    pub(crate) value: f64,
+    /// Its pose id.
+    pub(crate) pose_id: u64,
+    /// Its grid coordinates (m, deg).
+    pub(crate) coordinates: [f64; 6],
+}
+
+/// Running totals over the rows of a sweep.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Summary {
+    /// Rows seen.
+    pub(crate) poses: u64,
+    /// Reachable rows.
+    pub(crate) reachable: u64,
+    /// Reachable and over-damped rows.
+    pub(crate) overdamped: u64,
+    /// Reachable singular rows (no finite ξ over-damps them).
+    pub(crate) singular: u64,
+    /// The first singular reachable pose.
+    pub(crate) first_singular: Option<(u64, [f64; 6])>,
+    /// The smallest margin over reachable poses (proportional damping only).
+    pub(crate) min_margin: Option<Extreme>,
+    /// The largest `xi_req_s` over reachable non-singular poses.
+    pub(crate) max_xi_req: Option<Extreme>,
+}
+
+/// Keep `slot` as the extreme under `better(new, old)`; ties keep the lower pose id.
+fn keep(slot: &mut Option<Extreme>, value: f64, row: &Row, better: fn(f64, f64) -> bool) {
+    if slot.is_none_or(|old| better(value, old.value)) {
+        *slot = Some(Extreme { value, pose_id: row.pose_id, coordinates: row.coordinates });
+    }
+}
+
+impl Summary {
+    /// Account for one row.
+    pub(crate) fn add(&mut self, row: &Row) {
+        self.poses += 1;
+        let Some(v) = &row.values else { return };
+        self.reachable += 1;
+        if v.overdamped {
+            self.overdamped += 1;
+        }
+        if v.singular || v.xi_req_s.is_none() {
+            self.singular += 1;
+            if self.first_singular.is_none() {
+                self.first_singular = Some((row.pose_id, row.coordinates));
+            }
+        }
+        if let Some(m) = v.margin {
+            keep(&mut self.min_margin, m, row, |a, b| a < b);
+        }
+        if let Some(x) = v.xi_req_s {
+            keep(&mut self.max_xi_req, x, row, |a, b| a > b);
+        }
+    }
+
+    /// Account for a window of rows (in pose-id order).
+    pub(crate) fn add_all(&mut self, rows: &[Row]) {
+        for r in rows {
+            self.add(r);
+        }
+    }
+
+    /// The report: a few lines for stderr. `stiffness` is each leg's `k` (N/m), `xi` the
+    /// platform's `ξ = δ/k` when proportional.
+    pub(crate) fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Duration) -> String {
+        let pct = |n: u64, of: u64| if of == 0 { 0.0 } else { 100.0 * n as f64 / of as f64 };
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{} poses: {} reachable ({:.1} %), {} of them over-damped ({:.1} % of reachable)",
+            self.poses,
+            self.reachable,
+            pct(self.reachable, self.poses),
+            self.overdamped,
+            pct(self.overdamped, self.reachable),
+        );
+        if let Some(m) = self.min_margin {
+            let verdict = if m.value > 0.0 { "over-damped" } else { "oscillates" };
+            let _ = writeln!(
+                s,
+                "smallest margin {:.4} ({verdict}) at pose {}: {}",
+                m.value,
+                m.pose_id,
+                fmt_pose(&m.coordinates)
+            );
+        } else if self.reachable > 0 {
+            let _ = writeln!(s, "margin: not defined (leg damping is not proportional to stiffness)");
+        }
+        if let Some((id, c)) = self.first_singular {
+            let _ = writeln!(
+                s,
+                "{} reachable poses are singular (first: pose {id}: {}): no finite damping over-damps them",
+                self.singular,
+                fmt_pose(&c)
+            );
+        }
+        if let Some(x) = self.max_xi_req {
+            let deltas: Vec<String> = stiffness.iter().map(|k| format!("{:.4e}", x.value * k)).collect();
+            let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
+            let _ = writeln!(
+                s,
+                "over-damping {scope} needs xi = delta/k >= {:.6e} s (worst at pose {}: {}), i.e. leg damping delta = [{}] N s/m",
+                x.value,
+                x.pose_id,
+                fmt_pose(&x.coordinates),
+                deltas.join(", ")
+            );
+            if let Some(xi) = xi {
+                let _ = writeln!(s, "  the platform has xi = {xi:.6e} s ({:.3} x the required)", xi / x.value);
+            }
+        }
+        let secs = elapsed.as_secs_f64();
+        let rate = if secs > 0.0 { self.poses as f64 / secs } else { 0.0 };
+        let _ = writeln!(s, "{secs:.2} s, {rate:.0} poses/s");
+        s
+    }
+}
+
+/// Grid coordinates as a `--pose` spec (m, deg), ready to paste into `inspect`.
+pub(crate) fn fmt_pose(c: &[f64; 6]) -> String {
+    stewart_vib::AXES.iter().zip(c).map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")
+}
+
+#[cfg(test)]
+mod tests {
+    use stewart_vib::RowValues;
+
+    use super::*;
+
+    fn row(id: u64, values: Option<(bool, bool, Option<f64>, Option<f64>)>) -> Row {
+        Row {
+            pose_id: id,
+            coordinates: [id as f64, 0.0, 0.6, 0.0, 0.0, 0.0],
+            leg_lengths: [0.7; 6],
+            reachable: values.is_some(),
+            values: values.map(|(singular, overdamped, margin, xi_req_s)| RowValues {
+                singular,
+                frequencies_hz: [1.0; 6],
+                damping_ratios: [1.0; 6],
+                decay_min_per_s: 1.0,
+                min_eig: margin,
+                margin,
+                overdamped,
+                xi_req_s,
+                pitches_m: [0.0; 6],
+            }),
+        }
+    }
+
+    #[test]
+    fn counts_and_extremes() {
+        let rows = [
+            row(0, None),
+            row(1, Some((false, true, Some(0.5), Some(0.003)))),
+            row(2, Some((false, false, Some(-0.2), Some(0.005)))),
+            row(3, Some((false, true, Some(0.1), Some(0.005)))), // ties keep the first
+            row(4, None),
+        ];
+        let mut s = Summary::default();
+        s.add_all(&rows);
+        assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (5, 3, 2, 0));
+        assert_eq!(s.min_margin.map(|m| (m.value, m.pose_id)), Some((-0.2, 2)));
+        assert_eq!(s.max_xi_req.map(|m| (m.value, m.pose_id)), Some((0.005, 2)));
+        let text = s.report(&[2.0e7; 6], Some(0.004), Duration::from_secs(2));
+        assert!(text.contains("5 poses: 3 reachable (60.0 %), 2 of them over-damped (66.7 % of reachable)"), "{text}");
+        assert!(text.contains("smallest margin -0.2000 (oscillates) at pose 2: x=2,y=0,z=0.6"), "{text}");
+        // δ = ξ·k = 0.005 s · 2e7 N/m = 1e5 N s/m
+        assert!(text.contains("xi = delta/k >= 5.000000e-3 s"), "{text}");
+        assert!(text.contains("[1.0000e5, 1.0000e5"), "{text}");
+        assert!(text.contains("0.800 x the required"), "{text}");
+        assert!(text.contains("2.00 s, 2 poses/s"), "{text}");
+        assert!(!text.contains("singular"), "{text}");
+    }
+
+    #[test]
+    fn singular_poses_are_called_out() {
+        let mut s = Summary::default();
+        s.add(&row(0, Some((true, false, Some(-4.0), None))));
+        s.add(&row(1, Some((false, false, Some(-1.0), Some(0.01)))));
+        assert_eq!(s.singular, 1);
+        let text = s.report(&[1.0; 6], None, Duration::from_secs(1));
+        assert!(text.contains("no finite damping over-damps them"), "{text}");
+        assert!(text.contains("every non-singular reachable pose"), "{text}");
+    }
+
+    #[test]
+    fn non_proportional_damping_has_no_margin() {
+        let mut s = Summary::default();
+        s.add(&row(0, Some((false, true, None, Some(0.002)))));
+        let text = s.report(&[1.0; 6], None, Duration::ZERO);
+        assert!(text.contains("not proportional"), "{text}");
+        assert!(text.contains("0 poses/s"), "{text}");
+    }
+}
