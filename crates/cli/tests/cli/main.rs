@@ -1,0 +1,9 @@
+//! End-to-end tests of the `stewart-sweep` binary: bad input, sweep output read back with
+//! the parquet crate, CSV vs Parquet, thread- and shard-independence, inspect against the
+//! core library, init and the example platform files.
+
+mod common;
+mod errors;
+mod init;
+mod inspect;
+mod sweep;
