@@ -1,0 +1,262 @@
+"""Type stubs of the native module ``stewart_vib._native`` (re-exported by ``stewart_vib``).
+
+Units are SI and angles radians; screws are ``(ω; v)`` and wrenches ``(M; F)``.
+"""
+
+from collections.abc import Mapping, Sequence
+from os import PathLike
+from typing import Any, Literal, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+ComplexArray: TypeAlias = npt.NDArray[np.complex128]
+PoseLike: TypeAlias = Pose | Sequence[float] | npt.ArrayLike
+"""A ``Pose`` or 6 numbers ``x, y, z`` (m), ``roll, pitch, yaw`` (rad)."""
+FrameLike: TypeAlias = Literal["base", "platform", "com"] | npt.ArrayLike
+"""A frame name or a 4×4 homogeneous matrix ``[[R, o], [0, 1]]`` (the frame in the base frame)."""
+Columns: TypeAlias = str | Sequence[str]
+"""Column selection in the CLI's syntax: ``"default"``, ``"legs"``, ``"modes"``, ``"all"`` or names."""
+
+class StewartError(ValueError):
+    """A bad argument or a failure of the analysis; the message names the argument and value."""
+
+class Pose:
+    """Position ``x, y, z`` (m) and orientation ``roll, pitch, yaw`` (rad), ``R = Rz·Ry·Rx``."""
+
+    def __init__(
+        self, x: float = 0.0, y: float = 0.0, z: float = 0.0, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0
+    ) -> None: ...
+    @staticmethod
+    def from_array(a: PoseLike) -> Pose: ...
+    def to_array(self) -> FloatArray:
+        """``[x, y, z, roll, pitch, yaw]`` (m, rad), shape (6,)."""
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def z(self) -> float: ...
+    @property
+    def roll(self) -> float: ...
+    @property
+    def pitch(self) -> float: ...
+    @property
+    def yaw(self) -> float: ...
+    @property
+    def position(self) -> FloatArray:
+        """Origin of the platform frame in the base frame, m, shape (3,)."""
+    @property
+    def rotation(self) -> FloatArray:
+        """``R``, shape (3, 3): columns are the platform axes in the base frame."""
+    @property
+    def matrix(self) -> FloatArray:
+        """``[[R, p], [0, 1]]``, shape (4, 4)."""
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+
+class Payload:
+    @property
+    def mass(self) -> float:
+        """kg."""
+    @property
+    def com(self) -> FloatArray:
+        """Centre of mass, platform frame, m, shape (3,)."""
+    @property
+    def inertia(self) -> FloatArray:
+        """About the centre of mass, platform axes, kg m², shape (3, 3)."""
+    @property
+    def principal_moments(self) -> FloatArray:
+        """Ascending, kg m², shape (3,)."""
+    @property
+    def principal_axes(self) -> FloatArray:
+        """Columns, platform axes, right-handed, shape (3, 3)."""
+
+class Legs:
+    @property
+    def stiffness(self) -> FloatArray:
+        """``kᵢ``, N/m, shape (6,)."""
+    @property
+    def damping(self) -> FloatArray:
+        """``δᵢ``, N s/m, shape (6,)."""
+    @property
+    def length_min(self) -> float | None: ...
+    @property
+    def length_max(self) -> float | None: ...
+    @property
+    def proportional_xi(self) -> float | None:
+        """``ξ = δ/k`` (s) when equal for every leg, else None."""
+
+class Modes:
+    """Harmonic screws (``K s = μ² N s``) and damped eigenvalues (``(λ²N + λD + K) z = 0``)."""
+
+    @property
+    def frequencies_rad_s(self) -> FloatArray:
+        """``μᵢ``, ascending, rad/s, shape (6,)."""
+    @property
+    def frequencies_hz(self) -> FloatArray: ...
+    @property
+    def harmonic_screws(self) -> FloatArray:
+        """Columns ``(ω; v)``, shape (6, 6), ``sᵢᵀNsᵢ = 1``, largest-|·| entry positive."""
+    @property
+    def pitches(self) -> FloatArray:
+        """Pitches of the harmonic screws, m/rad (inf: pure translation), shape (6,)."""
+    @property
+    def eigenvalues(self) -> ComplexArray:
+        """The 12 ``λ``, sorted by real then imaginary part, 1/s, shape (12,)."""
+    @property
+    def damping_ratios(self) -> FloatArray:
+        """By ascending natural frequency, shape (6,)."""
+    @property
+    def zeta_min(self) -> float: ...
+    @property
+    def decay_min_per_s(self) -> float:
+        """``−max Re λ``, 1/s."""
+    @property
+    def proportional_xi(self) -> float | None: ...
+
+class Overdamping:
+    @property
+    def min_eig(self) -> float | None:
+        """Least eigenvalue of ``ξ²K − 4N`` in the frame (mixed units); None unless proportional."""
+    @property
+    def margin(self) -> float | None:
+        """``ξ²μ_min² − 4``, frame-invariant; None unless proportional."""
+    @property
+    def overdamped(self) -> bool: ...
+    @property
+    def xi_required_s(self) -> float | None:
+        """``2/μ_min``, s; None at a singular pose."""
+
+class Eigenstiffnesses:
+    @property
+    def values(self) -> ComplexArray:
+        """``γᵢ``, shape (6,)."""
+    @property
+    def screws(self) -> FloatArray | None:
+        """Principal screws as unit columns ``(ω; v)``; None when some γ is complex."""
+    @property
+    def pitches(self) -> FloatArray | None: ...
+    @property
+    def positive_definite(self) -> bool: ...
+
+class Analysis:
+    @property
+    def pose(self) -> Pose: ...
+    @property
+    def frame(self) -> FloatArray:
+        """4×4 homogeneous matrix of the frame of the matrices."""
+    @property
+    def leg_lengths(self) -> FloatArray: ...
+    @property
+    def reachable(self) -> bool: ...
+    @property
+    def singular(self) -> bool: ...
+    @property
+    def condition_number(self) -> float: ...
+    @property
+    def wrenches(self) -> FloatArray: ...
+    @property
+    def stiffness(self) -> FloatArray: ...
+    @property
+    def damping(self) -> FloatArray: ...
+    @property
+    def inertia(self) -> FloatArray: ...
+    @property
+    def modes(self) -> Modes: ...
+    @property
+    def overdamping(self) -> Overdamping: ...
+
+class Platform:
+    """A Stewart platform: six spring-dashpot legs ``aᵢ → bᵢ``, a rigid payload, a home pose."""
+
+    @staticmethod
+    def default() -> Platform: ...
+    @staticmethod
+    def from_file(path: str | PathLike[str]) -> Platform:
+        """TOML, or JSON if the extension is ``.json``."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> Platform:
+        """The platform file's fields (``name``, ``geometry``, ``payload``, ``legs``, ``home``)."""
+    @staticmethod
+    def from_json(s: str) -> Platform: ...
+    @staticmethod
+    def symmetric(
+        base_radius: float = 0.5,
+        platform_radius: float = 0.3,
+        base_gap: float = ...,
+        platform_gap: float = ...,
+        *,
+        mass: float = 50.0,
+        com: npt.ArrayLike | None = None,
+        inertia: npt.ArrayLike | None = None,
+        stiffness: float | npt.ArrayLike | None = None,
+        damping: float | npt.ArrayLike | None = None,
+        length_min: float | None = None,
+        length_max: float | None = None,
+        home: PoseLike | None = None,
+        name: str = "symmetric-6-6",
+    ) -> Platform:
+        """Symmetric 6-6 generator; gaps in rad (default 20°); defaults are the default
+        platform's except no stroke limits."""
+    def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def base_joints(self) -> FloatArray:
+        """``aᵢ``, base frame, m, shape (6, 3)."""
+    @property
+    def platform_joints(self) -> FloatArray:
+        """``bᵢᴾ``, platform frame, m, shape (6, 3)."""
+    @property
+    def payload(self) -> Payload: ...
+    @property
+    def legs(self) -> Legs: ...
+    @property
+    def home(self) -> Pose: ...
+    def leg_lengths(self, pose: PoseLike) -> FloatArray:
+        """m, shape (6,)."""
+    def reachable(self, pose: PoseLike) -> bool: ...
+    def leg_wrenches(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+        """Columns ``(aᵢ×uᵢ; uᵢ)`` in ``frame``, shape (6, 6)."""
+    def stiffness(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+        """``K = Σ kᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
+    def damping(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+        """``D = Σ δᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
+    def inertia(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+        """``N`` about the frame's origin, in ``frame``, shape (6, 6)."""
+    def frame_matrix(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+        """The frame at the pose as a 4×4 homogeneous matrix in the base frame."""
+    def modes(self, pose: PoseLike, frame: FrameLike = "base") -> Modes: ...
+    def overdamping(self, pose: PoseLike, frame: FrameLike = "com") -> Overdamping: ...
+    def analyze(self, pose: PoseLike, frame: FrameLike = "com") -> Analysis: ...
+    def evaluate(
+        self,
+        poses: npt.ArrayLike,
+        *,
+        frame: FrameLike = "com",
+        columns: Columns | None = None,
+        threads: int | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Columns for an (n, 6) array of poses (m, rad); nullable columns are masked arrays."""
+    def sweep(
+        self,
+        grid: str = "",
+        *,
+        columns: Columns | None = None,
+        shard: str | tuple[int, int] | None = None,
+        frame: FrameLike = "com",
+        threads: int | None = None,
+    ) -> dict[str, np.ndarray]:
+        """Columns for a grid (CLI syntax, angles in degrees), rows in pose-id order."""
+    def __eq__(self, other: object) -> bool: ...
+
+def eigenstiffnesses(matrix: npt.ArrayLike) -> Eigenstiffnesses:
+    """Patterson–Lipkin eigenstiffnesses of a symmetric 6×6 matrix: ``M s = γ Q₀ s``."""
+
+def column_info(columns: Columns | None = None) -> list[tuple[str, str, bool]]:
+    """``(name, dtype, nullable)`` of each selected column, in output order."""

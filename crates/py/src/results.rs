@@ -1,0 +1,243 @@
+//! Read-only result objects: `Modes`, `Overdamping`, `Eigenstiffnesses`, `Analysis`.
+
+use numpy::{Complex64, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use stewart_vib::{Analysis, DampedModes, Eigenstiffnesses, HarmonicModes, Overdamping, screw_axis};
+
+use crate::convert::{complex_out, frame_out, guarded, mat6_arg, mat6_out, vec_out};
+use crate::platform::{PyPose, py_opt};
+
+fn py_bool(b: bool) -> &'static str {
+    if b { "True" } else { "False" }
+}
+
+/// Harmonic screws (`K s = μ² N s`) and the 12 damped eigen-solutions
+/// (`(λ²N + λD + K) z = 0`) at one pose. Screws are `(ω; v)` columns in the frame asked for.
+#[pyclass(name = "Modes", module = "stewart_vib", frozen)]
+pub struct PyModes {
+    harmonic: HarmonicModes,
+    damped: DampedModes,
+}
+
+impl PyModes {
+    pub(crate) fn from_analysis(a: &Analysis) -> Self {
+        PyModes { harmonic: a.modes.clone(), damped: a.damped.clone() }
+    }
+}
+
+#[pymethods]
+impl PyModes {
+    /// Undamped natural frequencies `μᵢ`, ascending, rad/s, shape (6,).
+    #[getter]
+    fn frequencies_rad_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.harmonic.frequencies_rad_s)
+    }
+    /// `μᵢ / 2π`, ascending, Hz, shape (6,).
+    #[getter]
+    fn frequencies_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.harmonic.frequencies_hz())
+    }
+    /// Harmonic screws as columns `(ω; v)`, shape (6, 6), in the order of the frequencies,
+    /// normalised `sᵢᵀ N sᵢ = 1`, largest-|·| component positive.
+    #[getter]
+    fn harmonic_screws<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.harmonic.screws)
+    }
+    /// Pitches `h = ω·v / ω·ω` of the harmonic screws, m/rad (`inf` for a pure translation),
+    /// shape (6,).
+    #[getter]
+    fn pitches<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let h: Vec<f64> =
+            (0..6).map(|i| screw_axis(&self.harmonic.screws.column(i).into_owned()).map_or(0.0, |a| a.pitch)).collect();
+        vec_out(py, &h)
+    }
+    /// The 12 damped eigenvalues `λ`, sorted by real then imaginary part, 1/s, complex128,
+    /// shape (12,).
+    #[getter]
+    fn eigenvalues<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        complex_out(py, &self.damped.eigenvalues)
+    }
+    /// Modal damping ratios by ascending natural frequency, shape (6,).
+    #[getter]
+    fn damping_ratios<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.damped.damping_ratios)
+    }
+    /// Least modal damping ratio.
+    #[getter]
+    fn zeta_min(&self) -> f64 {
+        self.damped.zeta_min()
+    }
+    /// Slowest decay rate `−max Re λ`, 1/s.
+    #[getter]
+    fn decay_min_per_s(&self) -> f64 {
+        self.damped.decay_min_per_s
+    }
+    /// `ξ` (s) when `D = ξK` and the closed form was used, else None.
+    #[getter]
+    fn proportional_xi(&self) -> Option<f64> {
+        self.damped.proportional_xi
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Modes(frequencies_hz={:?}, damping_ratios={:?})",
+            self.harmonic.frequencies_hz(),
+            self.damped.damping_ratios
+        )
+    }
+}
+
+/// The over-damping verdict at one pose (paper §7).
+#[pyclass(name = "Overdamping", module = "stewart_vib", frozen)]
+pub struct PyOverdamping(pub(crate) Overdamping);
+
+#[pymethods]
+impl PyOverdamping {
+    /// Least eigenvalue of `ξ²K − 4N` in the frame asked for (proportional damping only, else
+    /// None). Its sign is frame-invariant, its size is not, and its units are mixed.
+    #[getter]
+    fn min_eig(&self) -> Option<f64> {
+        self.0.min_eig
+    }
+    /// `ξ²μ_min² − 4`: dimensionless, frame-invariant, `> 0` iff over-damped (proportional
+    /// damping only, else None).
+    #[getter]
+    fn margin(&self) -> Option<f64> {
+        self.0.margin
+    }
+    /// No eigen-solution oscillates (Duffin's certificate when damping is not proportional).
+    #[getter]
+    fn overdamped(&self) -> bool {
+        self.0.overdamped
+    }
+    /// `2/μ_min`, s: the least `ξ = δ/k` (equal for every leg) that over-damps this pose;
+    /// None at a singular pose.
+    #[getter]
+    fn xi_required_s(&self) -> Option<f64> {
+        self.0.xi_required_s
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Overdamping(min_eig={}, margin={}, overdamped={}, xi_required_s={})",
+            py_opt(self.0.min_eig),
+            py_opt(self.0.margin),
+            py_bool(self.0.overdamped),
+            py_opt(self.0.xi_required_s)
+        )
+    }
+}
+
+/// Patterson–Lipkin eigenstiffnesses of a symmetric 6×6 matrix: `M s = γ Q₀ s`.
+#[pyclass(name = "Eigenstiffnesses", module = "stewart_vib", frozen)]
+pub struct PyEigenstiffnesses(Eigenstiffnesses);
+
+#[pymethods]
+impl PyEigenstiffnesses {
+    /// `γᵢ`, sorted by real then imaginary part, complex128, shape (6,).
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        complex_out(py, &self.0.values)
+    }
+    /// Principal screws as unit columns `(ω; v)`, shape (6, 6); None when some γ is complex.
+    #[getter]
+    fn screws<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.0.screws.as_ref().map(|s| mat6_out(py, s))
+    }
+    /// Pitches of the principal screws, m/rad, shape (6,); None when some γ is complex.
+    #[getter]
+    fn pitches<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.pitches.as_ref().map(|p| vec_out(py, p))
+    }
+    /// `M ≻ 0`, by the correct test: every γ real and every `sᵢᵀ M sᵢ > 0` (three positive
+    /// and three negative γ is not enough: `−I` has that too).
+    #[getter]
+    fn positive_definite(&self) -> bool {
+        self.0.positive_definite
+    }
+    fn __repr__(&self) -> String {
+        let v: Vec<String> = self.0.values.iter().map(|g| format!("({:?}{:+?}j)", g.re, g.im)).collect();
+        format!("Eigenstiffnesses(values=[{}], positive_definite={})", v.join(", "), py_bool(self.0.positive_definite))
+    }
+}
+
+/// Eigenstiffnesses of a symmetric 6×6 matrix (e.g. `ξ²K − 4N`), acting on screws `(ω; v)`.
+#[pyfunction]
+pub(crate) fn eigenstiffnesses(matrix: &Bound<'_, PyAny>) -> PyResult<PyEigenstiffnesses> {
+    let m = mat6_arg(matrix, "matrix")?;
+    Ok(PyEigenstiffnesses(guarded("eigenstiffnesses", || stewart_vib::eigenstiffnesses(&m))?))
+}
+
+/// Everything about one pose: legs, `K`, `D`, `N`, screws and `min_eig` in one frame.
+#[pyclass(name = "Analysis", module = "stewart_vib", frozen)]
+pub struct PyAnalysis(pub(crate) Analysis);
+
+#[pymethods]
+impl PyAnalysis {
+    #[getter]
+    fn pose(&self) -> PyPose {
+        PyPose::from_core(self.0.pose)
+    }
+    /// The frame of the matrices, screws and `min_eig`: 4×4 homogeneous matrix in the base
+    /// frame.
+    #[getter]
+    fn frame<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        frame_out(py, &self.0.frame)
+    }
+    /// Leg lengths, m, shape (6,).
+    #[getter]
+    fn leg_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.0.legs.lengths)
+    }
+    /// Every leg inside its stroke.
+    #[getter]
+    fn reachable(&self) -> bool {
+        self.0.reachable
+    }
+    /// Condition number of `W` (base frame) above the core's threshold.
+    #[getter]
+    fn singular(&self) -> bool {
+        self.0.singular
+    }
+    /// Condition number of `W` (base frame); `inf` when rank-deficient.
+    #[getter]
+    fn condition_number(&self) -> f64 {
+        self.0.condition_number
+    }
+    /// Unit leg wrenches (columns `(M; F)`) in the frame, shape (6, 6).
+    #[getter]
+    fn wrenches<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.0.wrenches)
+    }
+    /// `K` in the frame, shape (6, 6).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.0.stiffness)
+    }
+    /// `D` in the frame, shape (6, 6).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.0.damping)
+    }
+    /// `N` in the frame, shape (6, 6).
+    #[getter]
+    fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.0.inertia)
+    }
+    #[getter]
+    fn modes(&self) -> PyModes {
+        PyModes::from_analysis(&self.0)
+    }
+    #[getter]
+    fn overdamping(&self) -> PyOverdamping {
+        PyOverdamping(self.0.overdamping)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Analysis(pose={:?}, reachable={}, singular={}, f_min_hz={}, overdamped={})",
+            self.0.pose.to_array(),
+            py_bool(self.0.reachable),
+            py_bool(self.0.singular),
+            self.0.modes.frequencies_hz()[0],
+            py_bool(self.0.overdamping.overdamped)
+        )
+    }
+}
