@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::time::Duration;
 
-use stewart_vib::Row;
+use stewart_vib::{Column, Row, Value};
 
 /// A pose worth naming, with the value that singles it out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,18 +37,49 @@ pub(crate) struct Summary {
     pub(crate) max_xi_req: Option<Extreme>,
 }
 
+/// The summary's view of a reachable pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Verdict {
+    /// Singular pose.
+    pub(crate) singular: bool,
+    /// Over-damped pose.
+    pub(crate) overdamped: bool,
+    /// `ξ²μ_min² − 4` (proportional damping only).
+    pub(crate) margin: Option<f64>,
+    /// `2/μ_min`, s (`None` when singular).
+    pub(crate) xi_req_s: Option<f64>,
+}
+
+fn float(v: Value) -> Option<f64> {
+    match v {
+        Value::Float64(x) => x,
+        _ => None,
+    }
+}
+
 /// Keep `slot` as the extreme under `better(new, old)`; ties keep the lower pose id.
-fn keep(slot: &mut Option<Extreme>, value: f64, row: &Row, better: fn(f64, f64) -> bool) {
+fn keep(slot: &mut Option<Extreme>, value: f64, pose_id: u64, coordinates: [f64; 6], better: fn(f64, f64) -> bool) {
     if slot.is_none_or(|old| better(value, old.value)) {
-        *slot = Some(Extreme { value, pose_id: row.pose_id, coordinates: row.coordinates });
+        *slot = Some(Extreme { value, pose_id, coordinates });
     }
 }
 
 impl Summary {
     /// Account for one row.
     pub(crate) fn add(&mut self, row: &Row) {
+        let analysed = row.reachable.then(|| Verdict {
+            singular: matches!(row.value(Column::Singular), Value::Boolean(Some(true))),
+            overdamped: matches!(row.value(Column::Overdamped), Value::Boolean(Some(true))),
+            margin: float(row.value(Column::Margin)),
+            xi_req_s: float(row.value(Column::XiReq)),
+        });
+        self.add_verdict(row.pose_id, row.coordinates, analysed);
+    }
+
+    /// Account for one pose: `verdict` is `None` when it is unreachable.
+    pub(crate) fn add_verdict(&mut self, pose_id: u64, coordinates: [f64; 6], verdict: Option<Verdict>) {
         self.poses += 1;
-        let Some(v) = &row.values else { return };
+        let Some(v) = verdict else { return };
         self.reachable += 1;
         if v.overdamped {
             self.overdamped += 1;
@@ -56,14 +87,14 @@ impl Summary {
         if v.singular || v.xi_req_s.is_none() {
             self.singular += 1;
             if self.first_singular.is_none() {
-                self.first_singular = Some((row.pose_id, row.coordinates));
+                self.first_singular = Some((pose_id, coordinates));
             }
         }
         if let Some(m) = v.margin {
-            keep(&mut self.min_margin, m, row, |a, b| a < b);
+            keep(&mut self.min_margin, m, pose_id, coordinates, |a, b| a < b);
         }
         if let Some(x) = v.xi_req_s {
-            keep(&mut self.max_xi_req, x, row, |a, b| a > b);
+            keep(&mut self.max_xi_req, x, pose_id, coordinates, |a, b| a > b);
         }
     }
 
@@ -137,41 +168,29 @@ pub(crate) fn fmt_pose(c: &[f64; 6]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use stewart_vib::RowValues;
-
     use super::*;
 
-    fn row(id: u64, values: Option<(bool, bool, Option<f64>, Option<f64>)>) -> Row {
-        Row {
-            pose_id: id,
-            coordinates: [id as f64, 0.0, 0.6, 0.0, 0.0, 0.0],
-            leg_lengths: [0.7; 6],
-            reachable: values.is_some(),
-            values: values.map(|(singular, overdamped, margin, xi_req_s)| RowValues {
-                singular,
-                frequencies_hz: [1.0; 6],
-                damping_ratios: [1.0; 6],
-                decay_min_per_s: 1.0,
-                min_eig: margin,
-                margin,
-                overdamped,
-                xi_req_s,
-                pitches_m: [0.0; 6],
-            }),
-        }
+    /// A pose for the summary: `None` = unreachable, else (singular, overdamped, margin, xi_req).
+    type Pose = Option<(bool, bool, Option<f64>, Option<f64>)>;
+
+    fn add(s: &mut Summary, id: u64, p: Pose) {
+        let v = p.map(|(singular, overdamped, margin, xi_req_s)| Verdict { singular, overdamped, margin, xi_req_s });
+        s.add_verdict(id, [id as f64, 0.0, 0.6, 0.0, 0.0, 0.0], v);
     }
 
     #[test]
     fn counts_and_extremes() {
-        let rows = [
-            row(0, None),
-            row(1, Some((false, true, Some(0.5), Some(0.003)))),
-            row(2, Some((false, false, Some(-0.2), Some(0.005)))),
-            row(3, Some((false, true, Some(0.1), Some(0.005)))), // ties keep the first
-            row(4, None),
+        let poses: [Pose; 5] = [
+            None,
+            Some((false, true, Some(0.5), Some(0.003))),
+            Some((false, false, Some(-0.2), Some(0.005))),
+            Some((false, true, Some(0.1), Some(0.005))), // ties keep the first
+            None,
         ];
         let mut s = Summary::default();
-        s.add_all(&rows);
+        for (id, p) in (0..).zip(poses) {
+            add(&mut s, id, p);
+        }
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (5, 3, 2, 0));
         assert_eq!(s.min_margin.map(|m| (m.value, m.pose_id)), Some((-0.2, 2)));
         assert_eq!(s.max_xi_req.map(|m| (m.value, m.pose_id)), Some((0.005, 2)));
@@ -189,8 +208,8 @@ mod tests {
     #[test]
     fn singular_poses_are_called_out() {
         let mut s = Summary::default();
-        s.add(&row(0, Some((true, false, Some(-4.0), None))));
-        s.add(&row(1, Some((false, false, Some(-1.0), Some(0.01)))));
+        add(&mut s, 0, Some((true, false, Some(-4.0), None)));
+        add(&mut s, 1, Some((false, false, Some(-1.0), Some(0.01))));
         assert_eq!(s.singular, 1);
         let text = s.report(&[1.0; 6], None, Duration::from_secs(1));
         assert!(text.contains("no finite damping over-damps them"), "{text}");
@@ -200,9 +219,30 @@ mod tests {
     #[test]
     fn non_proportional_damping_has_no_margin() {
         let mut s = Summary::default();
-        s.add(&row(0, Some((false, true, None, Some(0.002)))));
+        add(&mut s, 0, Some((false, true, None, Some(0.002))));
         let text = s.report(&[1.0; 6], None, Duration::ZERO);
         assert!(text.contains("not proportional"), "{text}");
         assert!(text.contains("0 poses/s"), "{text}");
+    }
+}
+
+#[cfg(test)]
+mod row_tests {
+    use stewart_vib::{Evaluator, FrameChoice, Platform};
+
+    use super::*;
+
+    #[test]
+    fn rows_feed_the_summary() {
+        let e = Evaluator::new(Platform::default_platform(), FrameChoice::Com);
+        let home = e.evaluate(0, [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]).unwrap();
+        let far = e.evaluate(1, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]).unwrap();
+        let mut s = Summary::default();
+        s.add_all(&[home, far]);
+        assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (2, 1, 1, 0));
+        // DESIGN §4: margin 0.364 at home
+        let m = s.min_margin.unwrap();
+        assert!((m.value - 0.364).abs() < 5e-4 && m.pose_id == 0, "{m:?}");
+        assert!(s.max_xi_req.unwrap().value < 0.004, "over-damped at home: xi_req below xi");
     }
 }

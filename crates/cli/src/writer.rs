@@ -16,9 +16,9 @@ use parquet::schema::types::ColumnPath;
 use stewart_vib::{Column, ColumnType, Row, Value};
 
 /// Rows per Parquet row group at most (row groups are also capped in bytes).
-const ROW_GROUP_ROWS: usize = 1 << 20;
+const ROW_GROUP_ROWS: usize = 1 << 19;
 /// Estimated encoded bytes per Parquet row group at most: bounds the writer's buffer.
-const ROW_GROUP_BYTES: usize = 64 << 20;
+const ROW_GROUP_BYTES: usize = 32 << 20;
 /// zstd level: a good ratio at a speed far above the analysis.
 const ZSTD_LEVEL: i32 = 3;
 

@@ -3,6 +3,7 @@
 //! core library, init and the example platform files.
 
 mod common;
+mod docs;
 mod errors;
 mod init;
 mod inspect;

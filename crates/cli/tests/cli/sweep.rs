@@ -25,6 +25,14 @@ fn cell(v: Value) -> Cell {
     }
 }
 
+/// Equal, floats to 1e-9 (the sweep may use a faster kernel than the full analysis).
+fn agree(a: Cell, b: Cell) -> bool {
+    match (a, b) {
+        (Cell::F(Some(x)), Cell::F(Some(y))) => x == y || (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0),
+        (a, b) => a == b,
+    }
+}
+
 #[test]
 fn parquet_rows_columns_types_nulls_and_metadata() {
     let dir = tempfile::tempdir().unwrap();
@@ -46,7 +54,7 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
         assert_eq!(f.is_nullable(), c.nullable(), "{}", f.name());
     }
 
-    // rows in pose-id order, equal to the core library's evaluation of the same poses
+    // rows in pose-id order, equal to the core library's full evaluation of the same poses
     let platform = Platform::default_platform();
     let grid = Grid::parse(GRID, &platform.home).unwrap();
     assert_eq!(t.rows.len() as u64, grid.len());
@@ -58,7 +66,7 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
         assert_eq!(row[0], Cell::U(id));
         let want = e.evaluate(id, grid.coordinates(id)).unwrap();
         for (c, got) in all.iter().zip(row) {
-            assert!(got.same(cell(want.value(*c))), "pose {id} {}: {got:?} vs {:?}", c.name(), want.value(*c));
+            assert!(agree(*got, cell(want.value(*c))), "pose {id} {}: {got:?} vs {:?}", c.name(), want.value(*c));
         }
         // nulls exactly on the analysis columns of unreachable poses
         let r = t.get(i, "reachable").b().unwrap();
