@@ -45,7 +45,6 @@ impl<W: Write + Send> ParquetRows<W> {
             .set_compression(Compression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL)?))
             .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
             .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
-            .set_created_by(format!("stewart-sweep {}", env!("CARGO_PKG_VERSION")))
             .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
         for c in columns {
             if c.column_type() == ColumnType::Float64 {
