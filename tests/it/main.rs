@@ -6,6 +6,7 @@ mod errors;
 mod frames;
 mod inertia;
 mod integration;
+mod kernel;
 mod modes;
 mod overdamping;
 mod singular;

@@ -207,7 +207,7 @@ fn sweep(args: &SweepArgs) -> Result<()> {
     };
     let xi = platform.legs.proportional_xi();
     let stiffness = platform.legs.stiffness;
-    let evaluator = Evaluator::new(platform, args.model.frame);
+    let evaluator = Evaluator::for_columns(platform, args.model.frame, &args.columns.0);
     let result = sweep::run(&evaluator, &grid, ids, &pool, writer, &progress, &stop);
     progress.finish_and_clear();
     let summary = result?;

@@ -12,9 +12,12 @@ use crate::overdamping::{Overdamping, overdamping_general, overdamping_proportio
 use crate::platform::Platform;
 use crate::pose::Pose;
 
-/// A pose is flagged singular when the condition number of `W` (base frame, unit leg
-/// wrenches as columns) exceeds this. Rank deficiency is frame-invariant; the size of the
-/// condition number depends on the base frame's origin (the moment rows are lengths).
+/// A pose is flagged singular when `μ_max/μ_min` exceeds this: the condition number of
+/// the leg wrenches weighted by stiffness and mass, `N^{-1/2} W diag(√k)`, whose squared
+/// singular values are the `μᵢ²`. Unlike the plain condition number of `W` it is
+/// frame-invariant and dimensionless (the moment rows of `W` are lengths, so its
+/// condition number depends on the frame's origin and on the unit of length), and it is
+/// what decides whether `μ_min` is above round-off. It is also free in the sweep kernel.
 pub const SINGULAR_CONDITION: f64 = 1e6;
 
 /// Everything about one pose.
@@ -28,9 +31,9 @@ pub struct Analysis {
     pub legs: LegState,
     /// Every leg inside its stroke.
     pub reachable: bool,
-    /// Condition number of `W` (base frame); `∞` when rank-deficient.
+    /// Condition number of `W` (base frame, 2-norm; informative); `∞` when rank-deficient.
     pub condition_number: f64,
-    /// `condition_number > SINGULAR_CONDITION`.
+    /// `μ_max/μ_min > SINGULAR_CONDITION` (or `μ_min = 0`).
     pub singular: bool,
     /// Unit leg wrenches (columns) in `frame`.
     pub wrenches: Mat6,
@@ -70,8 +73,8 @@ impl Platform {
         let damping = f.matrix_from_base_frame(&self.damping_base(&legs));
         let inertia = f.matrix_from_base_frame(&self.payload.inertia_base(pose));
         let condition_number = condition_number(&legs.wrenches)?;
-        let singular = condition_number.is_nan() || condition_number > SINGULAR_CONDITION;
         let modes = harmonic_modes(&stiffness, &inertia)?;
+        let singular = modes.mu_squared[0] * SINGULAR_CONDITION * SINGULAR_CONDITION <= modes.mu_squared[5];
         let (damped, overdamping) = if let Some(xi) = self.legs.proportional_xi() {
             let d = damped_proportional(&modes, xi);
             let o = overdamping_proportional(&stiffness, &inertia, &modes, xi, singular)?;

@@ -5,6 +5,7 @@ use crate::analysis::Analysis;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
 use crate::grid::pose_from_coordinates;
+use crate::kernel::Kernel;
 use crate::platform::Platform;
 
 /// A column of the sweep output.
@@ -178,12 +179,14 @@ pub struct Row {
 /// The analysis columns of a reachable pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RowValues {
-    /// Condition number of `W` above the threshold.
+    /// `μ_max/μ_min` above [`crate::SINGULAR_CONDITION`].
     pub singular: bool,
-    /// Undamped frequencies, Hz, ascending.
-    pub frequencies_hz: [f64; 6],
-    /// Modal damping ratios by ascending frequency.
-    pub damping_ratios: [f64; 6],
+    /// Lowest undamped frequency, Hz.
+    pub f_min_hz: f64,
+    /// Highest undamped frequency, Hz.
+    pub f_max_hz: f64,
+    /// Least modal damping ratio.
+    pub zeta_min: f64,
     /// `−max Re λ`, 1/s.
     pub decay_min_per_s: f64,
     /// Least eigenvalue of `ξ²K − 4N` in the frame (proportional case).
@@ -194,7 +197,18 @@ pub struct RowValues {
     pub overdamped: bool,
     /// `2/μ_min`, s (`None` when singular).
     pub xi_req_s: Option<f64>,
-    /// Harmonic-screw pitches, m/rad.
+    /// All six modes, when the evaluator was asked for mode columns.
+    pub modes: Option<ModeValues>,
+}
+
+/// The per-mode columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeValues {
+    /// Undamped frequencies, Hz, ascending.
+    pub frequencies_hz: [f64; 6],
+    /// Modal damping ratios by ascending frequency.
+    pub damping_ratios: [f64; 6],
+    /// Harmonic-screw pitches, m/rad (`inf` for a pure translation).
     pub pitches_m: [f64; 6],
 }
 
@@ -220,32 +234,45 @@ impl Row {
             Column::Reachable => Value::Boolean(Some(self.reachable)),
             Column::Singular => Value::Boolean(v.map(|v| v.singular)),
             Column::Overdamped => Value::Boolean(v.map(|v| v.overdamped)),
-            Column::FMin => f(&|v| Some(v.frequencies_hz[0])),
-            Column::FMax => f(&|v| Some(v.frequencies_hz[5])),
-            Column::ZetaMin => f(&|v| Some(v.damping_ratios.iter().copied().fold(f64::INFINITY, f64::min))),
+            Column::FMin => f(&|v| Some(v.f_min_hz)),
+            Column::FMax => f(&|v| Some(v.f_max_hz)),
+            Column::ZetaMin => f(&|v| Some(v.zeta_min)),
             Column::DecayMin => f(&|v| Some(v.decay_min_per_s)),
             Column::MinEig => f(&|v| v.min_eig),
             Column::Margin => f(&|v| v.margin),
             Column::XiReq => f(&|v| v.xi_req_s),
             Column::Leg(i) => Value::Float64(Some(self.leg_lengths[i as usize])),
-            Column::Freq(i) => f(&|v| Some(v.frequencies_hz[i as usize])),
-            Column::Zeta(i) => f(&|v| Some(v.damping_ratios[i as usize])),
-            Column::HarmonicPitch(i) => f(&|v| Some(v.pitches_m[i as usize])),
+            Column::Freq(i) => f(&|v| v.modes.as_ref().map(|m| m.frequencies_hz[i as usize])),
+            Column::Zeta(i) => f(&|v| v.modes.as_ref().map(|m| m.damping_ratios[i as usize])),
+            Column::HarmonicPitch(i) => f(&|v| v.modes.as_ref().map(|m| m.pitches_m[i as usize])),
         }
     }
 }
 
 /// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
+///
+/// With proportional damping and no per-mode column requested it uses the fast kernel
+/// (extreme eigenvalues only, see [`DefaultValues`]); otherwise the full analysis
+/// ([`Platform::analyze`]). Both give the same numbers (a test).
 #[derive(Clone, Debug)]
 pub struct Evaluator {
     platform: Platform,
     frame: FrameChoice,
+    kernel: Option<Kernel>,
 }
 
 impl Evaluator {
-    /// An evaluator for `platform`, `min_eig` in `frame`.
+    /// An evaluator for every column (`min_eig` in `frame`).
     pub fn new(platform: Platform, frame: FrameChoice) -> Self {
-        Evaluator { platform, frame }
+        Evaluator { platform, frame, kernel: None }
+    }
+
+    /// An evaluator for these columns: the fast kernel when it can serve them.
+    pub fn for_columns(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
+        let needs_modes =
+            columns.iter().any(|c| matches!(c, Column::Freq(_) | Column::Zeta(_) | Column::HarmonicPitch(_)));
+        let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
+        Evaluator { platform, frame, kernel }
     }
 
     /// The platform.
@@ -258,6 +285,11 @@ impl Evaluator {
         self.frame
     }
 
+    /// Whether the fast default-column kernel is in use.
+    pub fn is_fast(&self) -> bool {
+        self.kernel.is_some()
+    }
+
     /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg).
     pub fn evaluate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<Row> {
         for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
@@ -266,30 +298,55 @@ impl Evaluator {
             }
         }
         let pose = pose_from_coordinates(&coordinates);
-        let legs = self.platform.legs_at(&pose);
-        let leg_lengths = legs.lengths;
-        if !legs.reachable() {
+        let mut leg_lengths = [0.0; 6];
+        let mut reachable = true;
+        for i in 0..6 {
+            let l = (pose.transform_point(&self.platform.platform_joints[i]) - self.platform.base_joints[i]).norm();
+            leg_lengths[i] = l;
+            reachable &= l > crate::legs::MIN_LEG_LENGTH && self.platform.legs.in_stroke(l);
+        }
+        if !reachable {
             return Ok(Row { pose_id, coordinates, leg_lengths, reachable: false, values: None });
         }
-        let a = self.platform.analyze(&pose, self.frame)?;
-        Ok(Row { pose_id, coordinates, leg_lengths, reachable: true, values: Some(row_values(&a)) })
+        let values = match &self.kernel {
+            Some(k) => {
+                let v = k.evaluate(&pose)?;
+                let hz = |mu2: f64| mu2.sqrt() / std::f64::consts::TAU;
+                RowValues {
+                    singular: v.singular,
+                    f_min_hz: hz(v.mu_squared_min),
+                    f_max_hz: hz(v.mu_squared_max),
+                    zeta_min: v.zeta_min,
+                    decay_min_per_s: v.decay_min_per_s,
+                    min_eig: Some(v.min_eig),
+                    margin: Some(v.margin),
+                    overdamped: v.margin > 0.0,
+                    xi_req_s: v.xi_req_s,
+                    modes: None,
+                }
+            }
+            None => row_values(&self.platform.analyze(&pose, self.frame)?),
+        };
+        Ok(Row { pose_id, coordinates, leg_lengths, reachable: true, values: Some(values) })
     }
 }
 
-/// The analysis columns of an [`Analysis`].
+/// The analysis columns of an [`Analysis`] (all of them, modes included).
 pub fn row_values(a: &Analysis) -> RowValues {
     let pitches_m = std::array::from_fn(|i| {
         crate::screw::screw_axis(&a.modes.screws.column(i).into_owned()).map_or(0.0, |ax| ax.pitch)
     });
+    let f = a.modes.frequencies_hz();
     RowValues {
         singular: a.singular,
-        frequencies_hz: a.modes.frequencies_hz(),
-        damping_ratios: a.damped.damping_ratios,
+        f_min_hz: f[0],
+        f_max_hz: f[5],
+        zeta_min: a.damped.zeta_min(),
         decay_min_per_s: a.damped.decay_min_per_s,
         min_eig: a.overdamping.min_eig,
         margin: a.overdamping.margin,
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_required_s,
-        pitches_m,
+        modes: Some(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m }),
     }
 }

@@ -26,9 +26,11 @@ mod config;
 mod eigenstiffness;
 mod error;
 mod evaluate;
+mod extreme;
 mod frame;
 mod grid;
 mod inertia;
+mod kernel;
 mod legs;
 mod linalg;
 mod math;
@@ -42,9 +44,13 @@ pub use analysis::{Analysis, SINGULAR_CONDITION, condition_number};
 pub use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
 pub use eigenstiffness::{Eigenstiffnesses, eigenstiffnesses};
 pub use error::{Error, Result};
-pub use evaluate::{Column, ColumnType, DEFAULT_COLUMNS, Evaluator, Row, RowValues, Value, parse_columns, row_values};
+pub use evaluate::{
+    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, parse_columns, row_values,
+};
+pub use extreme::{extreme_eigenvalues, min_eigenvalue};
 pub use frame::{Frame, FrameChoice};
 pub use grid::{AXES, Axis, Grid, Shard, pose_from_coordinates};
+pub use kernel::DefaultValues;
 pub use legs::{LegState, MIN_LEG_LENGTH};
 pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
 pub use modes::{

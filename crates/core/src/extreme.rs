@@ -1,0 +1,252 @@
+//! Extreme eigenvalues of a symmetric 6×6 matrix, fast: Householder reduction to
+//! tridiagonal form, then Laguerre's method on the characteristic polynomial from outside
+//! the spectrum (Gershgorin bounds).
+//!
+//! Why this works: the characteristic polynomial of a symmetric matrix has only real roots,
+//! and from a point below the smallest root Laguerre's iteration increases monotonically
+//! and converges to that root (cubically for a simple root), never overshooting. Below the
+//! spectrum every pivot `qₖ` of the `LDLᵀ` recurrence of `T − xI` is positive (Sturm), so
+//! `p'/p` and `(p'/p)'` come from the pivots without overflow. Off-diagonals negligible
+//! against their neighbours split the matrix, so an exact double eigenvalue (symmetric
+//! poses of a symmetric platform) never slows the iteration; a near-double one takes a few
+//! more steps. If the iteration ever fails to settle, the caller falls back to a full
+//! solver (never observed; counted in tests).
+
+use crate::math::Mat6;
+
+const N: usize = 6;
+
+/// A symmetric tridiagonal matrix: diagonal `d`, squared off-diagonals `e2` (`e2[k]`
+/// couples `k` and `k+1`; `e2[5]` unused).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tridiagonal {
+    d: [f64; N],
+    e2: [f64; N],
+    e: [f64; N],
+}
+
+/// Householder reduction `QᵀMQ = T` (values only). Reads the lower triangle.
+pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
+    let mut a = [[0.0f64; N]; N];
+    for j in 0..N {
+        for i in 0..N {
+            a[i][j] = m[(i.max(j), i.min(j))];
+        }
+    }
+    let mut d = [0.0; N];
+    let mut e = [0.0; N];
+    for k in 0..N - 2 {
+        // reflect x = a[k+1.., k] onto alpha·e₁
+        let mut norm2 = 0.0;
+        for i in k + 1..N {
+            norm2 += a[i][k] * a[i][k];
+        }
+        let x0 = a[k + 1][k];
+        d[k] = a[k][k];
+        let tail2 = norm2 - x0 * x0;
+        if tail2 <= f64::MIN_POSITIVE {
+            e[k] = x0;
+            continue;
+        }
+        let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
+        let mut v = [0.0; N];
+        for i in k + 1..N {
+            v[i] = a[i][k];
+        }
+        v[k + 1] -= alpha;
+        let vtv = tail2 + v[k + 1] * v[k + 1];
+        let beta = 2.0 / vtv;
+        // p = beta · A22 v
+        let mut p = [0.0; N];
+        for i in k + 1..N {
+            let mut s = 0.0;
+            for j in k + 1..N {
+                s += a[i][j] * v[j];
+            }
+            p[i] = beta * s;
+        }
+        let mut vp = 0.0;
+        for i in k + 1..N {
+            vp += v[i] * p[i];
+        }
+        let kk = 0.5 * beta * vp;
+        for i in k + 1..N {
+            p[i] -= kk * v[i];
+        }
+        for i in k + 1..N {
+            for j in k + 1..N {
+                a[i][j] -= v[i] * p[j] + p[i] * v[j];
+            }
+        }
+        e[k] = alpha;
+    }
+    d[N - 2] = a[N - 2][N - 2];
+    d[N - 1] = a[N - 1][N - 1];
+    e[N - 2] = a[N - 1][N - 2];
+    e[N - 1] = 0.0;
+    let mut e2 = [0.0; N];
+    for k in 0..N - 1 {
+        // split where the coupling is negligible against its neighbours
+        e2[k] = if e[k].abs() <= f64::EPSILON * (d[k].abs() + d[k + 1].abs()) { 0.0 } else { e[k] * e[k] };
+    }
+    Tridiagonal { d, e2, e }
+}
+
+impl Tridiagonal {
+    fn norm_bound(&self) -> f64 {
+        let mut s = 0.0f64;
+        for k in 0..N {
+            let l = if k > 0 { self.e[k - 1].abs() } else { 0.0 };
+            s = s.max(self.d[k].abs() + l + self.e[k].abs());
+        }
+        s
+    }
+
+    /// Least eigenvalue of the block `[lo, hi)` (unreduced or not), or `None` if the
+    /// iteration did not settle within its cap.
+    fn block_min(&self, lo: usize, hi: usize, sign: f64, scale: f64) -> Option<f64> {
+        let n = (hi - lo) as f64;
+        let d = |k: usize| sign * self.d[k];
+        // Gershgorin lower bound of the block, nudged below
+        let mut x = f64::INFINITY;
+        for k in lo..hi {
+            let l = if k > lo { self.e[k - 1].abs() } else { 0.0 };
+            let r = if k + 1 < hi { self.e[k].abs() } else { 0.0 };
+            x = x.min(d(k) - l - r);
+        }
+        x -= 1e-12 * scale + f64::MIN_POSITIVE;
+        if hi - lo == 1 {
+            return Some(d(lo));
+        }
+        for _ in 0..100 {
+            // pivots qₖ of T − xI and their first two derivatives in x
+            let (mut q, mut q1, mut q2) = (d(lo) - x, -1.0, 0.0);
+            if q <= 0.0 {
+                return Some(x);
+            }
+            let mut g = q1 / q;
+            let mut h = g * g - q2 / q;
+            for k in lo + 1..hi {
+                let r = 1.0 / q;
+                let b2 = self.e2[k - 1];
+                let (q1p, q2p) = (q1, q2);
+                q = d(k) - x - b2 * r;
+                q1 = -1.0 + b2 * q1p * r * r;
+                q2 = b2 * (q2p * r * r - 2.0 * q1p * q1p * r * r * r);
+                if q <= 0.0 {
+                    return Some(x); // reached the root to within round-off
+                }
+                let gk = q1 / q;
+                g += gk;
+                h += gk * gk - q2 / q;
+            }
+            // Laguerre: G = p'/p < 0 below the spectrum; the step moves right
+            let disc = ((n - 1.0) * (n * h - g * g)).max(0.0);
+            let step = n / (g - disc.sqrt());
+            if !step.is_finite() {
+                return Some(x);
+            }
+            x -= step;
+            if step.abs() <= 4.0 * f64::EPSILON * x.abs() + 1e-17 * scale {
+                return Some(x);
+            }
+        }
+        None
+    }
+
+    /// Least eigenvalue (`sign = 1`) or minus the largest (`sign = −1`).
+    fn extreme(&self, sign: f64) -> Option<f64> {
+        let scale = self.norm_bound();
+        let mut best = f64::INFINITY;
+        let mut lo = 0;
+        for k in 0..N {
+            if k == N - 1 || self.e2[k] == 0.0 {
+                best = best.min(self.block_min(lo, k + 1, sign, scale)?);
+                lo = k + 1;
+            }
+        }
+        Some(best)
+    }
+}
+
+/// `(λ_min, λ_max)` of a symmetric 6×6 matrix (lower triangle read). `None` if the
+/// iteration did not settle (the caller then uses a full solver).
+pub fn extreme_eigenvalues(m: &Mat6) -> Option<(f64, f64)> {
+    let t = tridiagonalize(m);
+    Some((t.extreme(1.0)?, -t.extreme(-1.0)?))
+}
+
+/// `λ_min` of a symmetric 6×6 matrix (lower triangle read).
+pub fn min_eigenvalue(m: &Mat6) -> Option<f64> {
+    tridiagonalize(m).extreme(1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix6, SymmetricEigen};
+    use rand::rngs::StdRng;
+    use rand::{RngExt, SeedableRng};
+
+    fn reference(m: &Mat6) -> (f64, f64) {
+        let e = SymmetricEigen::new(*m);
+        (e.eigenvalues.min(), e.eigenvalues.max())
+    }
+
+    fn orthogonal(r: &mut StdRng) -> Mat6 {
+        let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+        a.qr().q()
+    }
+
+    fn check(m: &Mat6, what: &str) {
+        let (lo, hi) = extreme_eigenvalues(m).unwrap_or_else(|| panic!("{what}: did not settle"));
+        let (rlo, rhi) = reference(m);
+        let norm = rlo.abs().max(rhi.abs());
+        // 1e-10 relative to the eigenvalue, or to ‖M‖ for an eigenvalue at round-off level
+        let ok = |a: f64, b: f64| (a - b).abs() <= 1e-10 * b.abs().max(1e-4 * norm).max(f64::MIN_POSITIVE);
+        assert!(ok(lo, rlo), "{what}: λ_min {lo} vs {rlo}");
+        assert!(ok(hi, rhi), "{what}: λ_max {hi} vs {rhi}");
+    }
+
+    #[test]
+    fn random_symmetric_matrices() {
+        let mut r = StdRng::seed_from_u64(7);
+        for i in 0..2000 {
+            let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+            let s = if i % 2 == 0 { a + a.transpose() } else { a * a.transpose() };
+            check(&(s * 10f64.powi(r.random_range(-8..8))), "random");
+        }
+    }
+
+    #[test]
+    fn repeated_and_clustered_eigenvalues() {
+        let mut r = StdRng::seed_from_u64(8);
+        let spectra: [[f64; 6]; 6] = [
+            [1.0, 1.0, 2.0, 3.0, 3.0, 3.0],
+            [5.0; 6],
+            [1.0, 1.0 + 1e-9, 2.0, 2.0, 7.0, 7.0 + 1e-7],
+            [-4.0, -4.0, -4.0, 1.0, 1.0, 2.0],
+            [0.0, 0.0, 0.0, 1.0, 2.0, 3.0],
+            [1e-3, 1e-3, 1.0, 1e3, 1e3, 1e3],
+        ];
+        for (i, s) in spectra.iter().enumerate() {
+            for _ in 0..200 {
+                let q = orthogonal(&mut r);
+                let m = q * Mat6::from_diagonal(&nalgebra::Vector6::from_row_slice(s)) * q.transpose();
+                check(&((m + m.transpose()) * 0.5), &format!("spectrum {i}"));
+            }
+            check(&Mat6::from_diagonal(&nalgebra::Vector6::from_row_slice(s)), &format!("diagonal spectrum {i}"));
+        }
+    }
+
+    #[test]
+    fn singular_gram_matrices() {
+        let mut r = StdRng::seed_from_u64(9);
+        for rank in 0..6 {
+            for _ in 0..200 {
+                let w = Matrix6::from_fn(|_, j| if j < rank { r.random_range(-1.0..1.0) } else { 0.0 });
+                check(&(w * w.transpose() * 1e7), &format!("rank {rank}"));
+            }
+        }
+    }
+}

@@ -1,0 +1,181 @@
+//! The per-pose kernel of the sweep for the default columns: no allocation, no full
+//! eigen-decomposition.
+//!
+//! What it exploits:
+//! - In the `com` frame (origin at the centre of mass, principal axes) `N = diag(d)` and
+//!   the platform joints are constants; only the base joints move (the paper's §8 remark).
+//! - `K s = μ² N s` becomes the symmetric `A = D^{-1/2} K D^{-1/2}`, no Cholesky.
+//! - The default columns need only `μ_min`, `μ_max` and the least eigenvalue of
+//!   `ξ²K − 4N`: extreme eigenvalues ([`crate::extreme_eigenvalues`]) instead of full
+//!   solves. With proportional damping the decay rate of a mode rises with μ until
+//!   `ξμ = 2`, then falls, so the slowest decay is at `μ_min` or `μ_max`; the least damping
+//!   ratio `ξμ/2` is at `μ_min`.
+
+use crate::error::{Error, Result};
+use crate::extreme::{extreme_eigenvalues, min_eigenvalue};
+use crate::frame::{Frame, FrameChoice};
+use crate::linalg::sym_eigen;
+use crate::math::{Mat6, Rot3, Vec3};
+use crate::modes::proportional_pair;
+use crate::platform::Platform;
+use crate::pose::Pose;
+
+/// `singular` is flagged when `μ_max/μ_min` exceeds this (see [`crate::SINGULAR_CONDITION`]).
+const SINGULAR_RATIO_SQ: f64 = crate::analysis::SINGULAR_CONDITION * crate::analysis::SINGULAR_CONDITION;
+
+/// The default-column values of one reachable pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultValues {
+    /// `μ_min²`, `μ_max²`, (rad/s)².
+    pub mu_squared_min: f64,
+    /// `μ_max²`.
+    pub mu_squared_max: f64,
+    /// `μ_max/μ_min` above [`crate::SINGULAR_CONDITION`].
+    pub singular: bool,
+    /// Least modal damping ratio `ξμ_min/2`.
+    pub zeta_min: f64,
+    /// Slowest decay rate, 1/s.
+    pub decay_min_per_s: f64,
+    /// Least eigenvalue of `ξ²K − 4N` in the evaluator's frame.
+    pub min_eig: f64,
+    /// `ξ²μ_min² − 4`.
+    pub margin: f64,
+    /// `2/μ_min`, `None` when singular.
+    pub xi_req_s: Option<f64>,
+}
+
+/// Precomputed per platform and frame.
+#[derive(Clone, Debug)]
+pub(crate) struct Kernel {
+    xi: f64,
+    k: [f64; 6],
+    /// Platform joints relative to the centre of mass, in principal axes.
+    b_com: [Vec3; 6],
+    base: [Vec3; 6],
+    /// Principal axes of the payload in platform axes.
+    principal: Rot3,
+    com_p: Vec3,
+    /// `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
+    d: [f64; 6],
+    inv_sqrt_d: [f64; 6],
+    frame: FrameChoice,
+}
+
+impl Kernel {
+    /// `None` unless the damping is proportional (the closed form needs `D = ξK`).
+    pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
+        let xi = p.legs.proportional_xi()?;
+        let pa = p.payload.principal_axes();
+        let cp = p.payload.com;
+        let b_com = p.platform_joints.map(|b| pa.inverse() * (b - cp));
+        let im = p.payload.principal_moments();
+        let m = p.payload.mass;
+        let d = [im[0], im[1], im[2], m, m, m];
+        Some(Kernel {
+            xi,
+            k: p.legs.stiffness,
+            b_com,
+            base: p.base_joints,
+            principal: pa,
+            com_p: cp,
+            d,
+            inv_sqrt_d: d.map(|x| 1.0 / x.sqrt()),
+            frame,
+        })
+    }
+
+    /// The com frame at a pose.
+    fn com_frame(&self, pose: &Pose) -> Frame {
+        Frame::new(pose.rotation * self.principal, pose.transform_point(&self.com_p))
+    }
+
+    /// Default values at a reachable pose; `legs_ok` must have been checked by the caller.
+    pub(crate) fn evaluate(&self, pose: &Pose) -> Result<DefaultValues> {
+        let f = self.com_frame(pose);
+        let qt = f.rotation.inverse();
+        // K in the com frame, lower triangle, from wrenches (b' × u; u), b' = b − c
+        let mut k = Mat6::zeros();
+        for i in 0..6 {
+            let a = qt * (self.base[i] - f.origin);
+            let b = self.b_com[i];
+            let dv = b - a;
+            let u = dv / dv.norm();
+            let mo = b.cross(&u);
+            let w = [mo.x, mo.y, mo.z, u.x, u.y, u.z];
+            let ki = self.k[i];
+            for r in 0..6 {
+                let kw = ki * w[r];
+                for c in 0..=r {
+                    k[(r, c)] += kw * w[c];
+                }
+            }
+        }
+        let mut a = Mat6::zeros();
+        for r in 0..6 {
+            for c in 0..=r {
+                a[(r, c)] = k[(r, c)] * self.inv_sqrt_d[r] * self.inv_sqrt_d[c];
+            }
+        }
+        let (lo, hi) = if let Some(v) = extreme_eigenvalues(&a) {
+            v
+        } else {
+            let (v, _) = sym_eigen(&full(&a), "D^-1/2 K D^-1/2")?;
+            (v[0], v[5])
+        };
+        let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
+        let xi = self.xi;
+        let mut m = k * (xi * xi);
+        for i in 0..6 {
+            m[(i, i)] -= 4.0 * self.d[i];
+        }
+        let min_eig = match self.frame {
+            FrameChoice::Com => min_of(&m)?,
+            other => {
+                // s_com = Y s_F with Y = X_com⁻¹ X_F; M_F = Yᵀ M_com Y
+                let target = other.resolve_with(pose, f);
+                let y =
+                    f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?
+                        * target.twist_to_base();
+                let mf = y.transpose() * full(&m) * y;
+                min_of(&mf)?
+            }
+        };
+        let singular = mu2_min * SINGULAR_RATIO_SQ <= mu2_max;
+        let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
+        let decay = |mu: f64| -proportional_pair(mu, xi).0.re;
+        Ok(DefaultValues {
+            mu_squared_min: mu2_min,
+            mu_squared_max: mu2_max,
+            singular,
+            zeta_min: xi * mu_min / 2.0,
+            decay_min_per_s: decay(mu_min).min(decay(mu_max)).max(0.0),
+            min_eig,
+            margin: xi * xi * mu2_min - 4.0,
+            xi_req_s: crate::overdamping::xi_required(mu_min, singular),
+        })
+    }
+}
+
+fn min_of(m: &Mat6) -> Result<f64> {
+    match min_eigenvalue(m) {
+        Some(v) => Ok(v),
+        None => Ok(sym_eigen(&full(m), "ξ²K − 4N")?.0[0]),
+    }
+}
+
+/// The full symmetric matrix from its lower triangle.
+fn full(m: &Mat6) -> Mat6 {
+    Mat6::from_fn(|r, c| m[(r.max(c), r.min(c))])
+}
+
+impl FrameChoice {
+    /// As [`FrameChoice::resolve`], with the com frame already known.
+    fn resolve_with(&self, pose: &Pose, com: Frame) -> Frame {
+        match self {
+            FrameChoice::Base => Frame::base(),
+            FrameChoice::Platform => Frame::new(pose.rotation, pose.position),
+            FrameChoice::Com => com,
+            FrameChoice::Custom(f) => *f,
+        }
+    }
+}
