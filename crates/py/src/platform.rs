@@ -269,12 +269,13 @@ impl PyPlatform {
     }
 
     /// The symmetric 6-6 generator: base pair `k` at `120k° ± base_gap/2`, its legs going to
-    /// the platform joints at `120k° ± (60° − platform_gap/2)`. Gaps in radians. The defaults
-    /// are the default platform's, except the stroke (None: no limits) and the name.
+    /// the platform joints at `120k° ± (60° − platform_gap/2)`. Gaps in radians (the default
+    /// 0.349… is 20°). The defaults are the default platform's, except the stroke (None: no
+    /// limits) and the name.
     #[staticmethod]
     #[pyo3(signature = (
-        base_radius = 0.5, platform_radius = 0.3, base_gap = 20f64.to_radians(),
-        platform_gap = 20f64.to_radians(), *, mass = 50.0, com = None, inertia = None,
+        base_radius = 0.5, platform_radius = 0.3, base_gap = 0.3490658503988659,
+        platform_gap = 0.3490658503988659, *, mass = 50.0, com = None, inertia = None,
         stiffness = None, damping = None, length_min = None, length_max = None, home = None,
         name = "symmetric-6-6"
     ))]
@@ -498,6 +499,20 @@ impl PyPlatform {
         table::sweep(py, &self.inner, grid, shard, frame, columns, threads)
     }
 
+    /// The key-value metadata of `sweep(grid, ...)` with the CLI's `stewart_vib.*` keys
+    /// (version, normalised platform JSON, grid, frame, shard, pose ids, columns).
+    #[pyo3(signature = (grid = "", *, columns = None, shard = None, frame = None))]
+    fn sweep_metadata(
+        &self,
+        grid: &str,
+        columns: Option<&Bound<'_, PyAny>>,
+        shard: Option<&Bound<'_, PyAny>>,
+        frame: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<std::collections::BTreeMap<String, String>> {
+        let frame = frame_arg(frame, FrameChoice::Com)?;
+        Ok(table::metadata(&self.inner, grid, shard, frame, columns)?.into_iter().collect())
+    }
+
     fn __repr__(&self) -> String {
         format!("Platform(name={:?})", self.inner.name)
     }
@@ -506,10 +521,10 @@ impl PyPlatform {
         other.cast::<PyPlatform>().is_ok_and(|o| o.get().inner == self.inner)
     }
 
-    /// Pickle as the normalised JSON (for multiprocessing, Dask, Ray).
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let from_json = slf.get_type().getattr("from_json")?;
-        Ok((from_json, (slf.get().inner.to_json(),)))
+    /// Pickle as the normalised platform file (for multiprocessing, Dask, Ray).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        let from_dict = slf.get_type().getattr("from_dict")?;
+        Ok((from_dict, (slf.get().to_dict(slf.py())?,)))
     }
 }
 

@@ -243,6 +243,38 @@ pub(crate) fn sweep<'py>(
     run(py, &evaluator, n as usize, &coordinates, &columns, threads)
 }
 
+/// The key-value metadata of a sweep, with the CLI's keys (`stewart_vib.*`): what
+/// `stewart_vib.sweep_table` puts in the schema, as the CLI does in the Parquet footer.
+pub(crate) fn metadata(
+    platform: &Platform,
+    grid: &str,
+    shard: Option<&Bound<'_, PyAny>>,
+    frame: FrameChoice,
+    columns: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<(String, String)>> {
+    let columns = columns_arg(columns)?;
+    let shard = shard_arg(shard)?;
+    let grid = Grid::parse(grid, &platform.home).map_err(|e| StewartError::new_err(e.to_string()))?;
+    let ids = shard.range(grid.len());
+    let names: Vec<String> = columns.iter().map(Column::name).collect();
+    let version = env!("CARGO_PKG_VERSION");
+    Ok([
+        ("stewart_vib.version", version.to_owned()),
+        ("stewart_vib.tool", format!("stewart_vib (Python) {version}")),
+        ("stewart_vib.platform", platform.to_json()),
+        ("stewart_vib.grid", grid.to_string()),
+        ("stewart_vib.grid_spec", grid.spec().to_owned()),
+        ("stewart_vib.grid_poses", grid.len().to_string()),
+        ("stewart_vib.frame", frame.name().to_owned()),
+        ("stewart_vib.shard", shard.to_string()),
+        ("stewart_vib.pose_ids", format!("{}..{}", ids.start, ids.end)),
+        ("stewart_vib.columns", names.join(",")),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect())
+}
+
 /// `(name, dtype, nullable)` of each column of a selection (`None` = the default columns),
 /// in output order; dtype is `"uint64"`, `"float64"` or `"bool"`.
 #[pyfunction]

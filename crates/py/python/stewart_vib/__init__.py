@@ -137,25 +137,11 @@ def sweep_table(
     frame: Any = None,
     threads: int | None = None,
 ) -> pyarrow.Table:
-    """:func:`sweep` as a ``pyarrow.Table`` (with real nulls); the schema metadata holds the
-    package version, the normalised platform (JSON), the grid, the frame and the shard."""
+    """:func:`sweep` as a ``pyarrow.Table`` (with real nulls). The schema metadata has the
+    CLI's Parquet footer keys (``Platform.sweep_metadata``): version, normalised platform
+    (JSON), grid, frame, shard, pose ids, columns. ``pyarrow.parquet.write_table`` then
+    writes what ``stewart-sweep`` writes."""
     p = Platform.default() if platform is None else platform
     result = p.sweep(grid, columns=columns, shard=shard, frame=frame, threads=threads)
-    if frame is None or isinstance(frame, str):
-        frame_name = "com" if frame is None else frame
-    else:
-        frame_name = "custom:" + np.array2string(np.asarray(frame, dtype=float), separator=",").replace("\n", "")
-    if shard is None:
-        shard_text = "1/1"
-    elif isinstance(shard, str):
-        shard_text = shard.strip()
-    else:
-        shard_text = f"{shard[0]}/{shard[1]}"
-    metadata = {
-        "stewart_vib.version": __version__,
-        "stewart_vib.platform": p.to_json(),
-        "stewart_vib.grid": grid,
-        "stewart_vib.frame": frame_name,
-        "stewart_vib.shard": shard_text,
-    }
+    metadata = p.sweep_metadata(grid, columns=columns, shard=shard, frame=frame)
     return to_arrow(result, metadata)

@@ -187,8 +187,8 @@ class Platform:
     def symmetric(
         base_radius: float = 0.5,
         platform_radius: float = 0.3,
-        base_gap: float = ...,
-        platform_gap: float = ...,
+        base_gap: float = 0.3490658503988659,
+        platform_gap: float = 0.3490658503988659,
         *,
         mass: float = 50.0,
         com: npt.ArrayLike | None = None,
@@ -253,6 +253,15 @@ class Platform:
         threads: int | None = None,
     ) -> dict[str, np.ndarray]:
         """Columns for a grid (CLI syntax, angles in degrees), rows in pose-id order."""
+    def sweep_metadata(
+        self,
+        grid: str = "",
+        *,
+        columns: Columns | None = None,
+        shard: str | tuple[int, int] | None = None,
+        frame: FrameLike = "com",
+    ) -> dict[str, str]:
+        """The CLI's ``stewart_vib.*`` Parquet footer keys for this sweep."""
     def __eq__(self, other: object) -> bool: ...
 
 def eigenstiffnesses(matrix: npt.ArrayLike) -> Eigenstiffnesses:

@@ -1,0 +1,147 @@
+"""Every bad input raises `StewartError` (a `ValueError`) whose message names the argument
+and the value; no `PanicException` reaches Python."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import stewart_vib as sv
+
+P = sv.Platform.default()
+HOME = [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]
+
+
+def bad_rotation():
+    t = np.eye(4)
+    t[0, 1] = 0.1
+    return t
+
+
+def mirror():
+    t = np.eye(4)
+    t[2, 2] = -1.0
+    return t
+
+
+def nan_dict():
+    d = P.to_dict()
+    d["payload"]["mass"] = float("nan")
+    return d
+
+
+def bad_inertia_dict():
+    d = P.to_dict()
+    d["payload"]["inertia"] = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 5.0]]
+    return d
+
+
+CASES = [
+    # poses
+    ("short pose", lambda: P.stiffness([0.0, 0.0, 0.6]), "pose: must be a Pose or a sequence of 6 numbers", "(3,)"),
+    ("2-d pose", lambda: P.inertia(np.zeros((2, 6))), "pose:", "(2, 6)"),
+    ("NaN pose", lambda: P.leg_lengths([0, 0, np.nan, 0, 0, 0]), "pose[2] (z): must be a finite number", "NaN"),
+    ("inf pose", lambda: P.modes([0, 0, 0.6, 0, np.inf, 0]), "pose[4] (pitch)", "inf"),
+    ("text pose", lambda: P.damping("abcdef"), "pose:", "str"),
+    ("complex pose", lambda: P.stiffness(np.array(HOME, complex)), "pose:", "complex"),
+    ("None pose", lambda: P.stiffness(None), "pose:", "shape ()"),
+    ("NaN Pose", lambda: sv.Pose(0, 0, float("nan")), "pose z", "NaN"),
+    ("poses 1-d", lambda: P.evaluate(np.zeros(6)), "poses: must be an (n, 6) float array", "(6,)"),
+    ("poses (n, 5)", lambda: P.evaluate(np.zeros((4, 5))), "poses:", "(4, 5)"),
+    ("NaN in poses", lambda: P.evaluate(np.array([HOME, [0, 0, 0.6, 0, np.nan, 0]])), "poses[1, 4] (pitch)", "NaN"),
+    # frames
+    ("frame name", lambda: P.stiffness(HOME, frame="world"), "frame: must be one of base, platform, com", "world"),
+    ("frame shape", lambda: P.stiffness(HOME, frame=np.eye(3)), "frame: must be", "(3, 3)"),
+    ("frame last row", lambda: P.inertia(HOME, frame=2 * np.eye(4)), "last row of a homogeneous matrix", "2.0"),
+    ("frame not a rotation", lambda: P.damping(HOME, frame=bad_rotation()), "must be a rotation matrix", "RᵀR"),
+    ("frame reflection", lambda: P.overdamping(HOME, frame=mirror()), "proper rotation", "det R = -1"),
+    ("frame NaN", lambda: P.modes(HOME, frame=np.full((4, 4), np.nan)), "frame[0, 0]", "NaN"),
+    ("evaluate frame", lambda: P.evaluate(np.array([HOME]), frame="cog"), "frame:", "cog"),
+    ("sweep frame", lambda: P.sweep("x=0", frame=np.eye(3)), "frame:", "(3, 3)"),
+    # grids, shards, columns, threads
+    ("grid axis", lambda: P.sweep("q=0:1:3"), "grid axis: unknown axis", '"q"'),
+    ("grid count", lambda: P.sweep("x=0:1:0"), "grid axis x: count must be >= 1", "0:1:0"),
+    ("grid number", lambda: P.sweep("x=zero"), "grid axis x: is not a number", "zero"),
+    ("grid syntax", lambda: P.sweep("x"), "NAME=VALUE", '"x"'),
+    ("grid twice", lambda: P.sweep("x=0,x=1"), "is given twice", '"x"'),
+    ("grid too large", lambda: P.sweep("x=0:1:10000,y=0:1:10000"), "grid: is too large", "100000000 poses"),
+    ("shard order", lambda: P.sweep("x=0:1:3", shard="3/2"), "shard: must be K/N", "3/2"),
+    ("shard zero", lambda: P.sweep("x=0:1:3", shard=(0, 2)), "shard: must be K/N", "0/2"),
+    ("shard type", lambda: P.sweep("x=0:1:3", shard=1.5), "shard: must be", "1.5"),
+    ("columns", lambda: P.sweep("x=0", columns="f7_hz"), "columns: unknown column", "f7_hz"),
+    ("columns list", lambda: P.evaluate(np.array([HOME]), columns=["legs", "nope"]), "unknown column", "nope"),
+    ("columns type", lambda: P.sweep("x=0", columns=3), "columns: must be a string", "int"),
+    ("threads", lambda: P.sweep("x=0", threads=0), "threads: must be >= 1", "0"),
+    # matrices
+    ("eig shape", lambda: sv.eigenstiffnesses(np.eye(5)), "matrix: must be a symmetric 6×6", "(5, 5)"),
+    ("eig asym", lambda: sv.eigenstiffnesses(np.arange(36.0).reshape(6, 6)), "matrix: must be symmetric", "|M − Mᵀ|"),
+    ("eig NaN", lambda: sv.eigenstiffnesses(np.full((6, 6), np.nan)), "matrix[0, 0]", "NaN"),
+    # platforms
+    ("no file", lambda: sv.Platform.from_file("/nonexistent/hexapod.toml"), "could not read", "hexapod.toml"),
+    ("dict type", lambda: sv.Platform.from_dict([1, 2]), "platform dict: must be a dict", "list"),
+    ("dict field", lambda: sv.Platform.from_dict({"geometry": {}}), "platform dict:", "payload"),
+    ("dict NaN", lambda: sv.Platform.from_dict(nan_dict()), "payload.mass: must be a finite number", "NaN"),
+    ("dict inertia", lambda: sv.Platform.from_dict(bad_inertia_dict()), "triangle inequality", "payload.inertia"),
+    ("dict object", lambda: sv.Platform.from_dict({"name": {1, 2}}), "name: must be a dict, list", "set"),
+    ("json", lambda: sv.Platform.from_json("{"), "JSON error", "EOF"),
+    ("symmetric gap", lambda: sv.Platform.symmetric(base_gap=3.0), "base_gap: must be in [0, 2π/3) rad", "3"),
+    ("symmetric radius", lambda: sv.Platform.symmetric(base_radius=-1.0), "base_radius: must be > 0 m", "-1"),
+    ("symmetric mass", lambda: sv.Platform.symmetric(mass=0.0), "payload.mass: must be > 0 kg", "0"),
+    ("symmetric stiffness", lambda: sv.Platform.symmetric(stiffness=[1.0, 2.0]), "stiffness: must be one number", "(2,)"),
+    ("symmetric damping", lambda: sv.Platform.symmetric(damping=-1.0), "legs.damping[0]: must be >= 0", "-1"),
+    ("symmetric stroke", lambda: sv.Platform.symmetric(length_min=0.9, length_max=0.5), "legs.length_min", "0.9"),
+    ("symmetric com", lambda: sv.Platform.symmetric(com=[0, 0]), "com: must be 3 numbers", "(2,)"),
+    ("symmetric home", lambda: sv.Platform.symmetric(home=[0, 0, np.nan, 0, 0, 0]), "pose[2] (z)", "NaN"),
+]
+
+
+@pytest.mark.parametrize(("label", "call", "message", "value"), CASES, ids=[c[0] for c in CASES])
+def test_bad_input_raises_stewart_error(label, call, message, value):
+    with pytest.raises(sv.StewartError) as info:
+        call()
+    text = str(info.value)
+    assert message in text, text
+    assert value in text, text
+    assert isinstance(info.value, ValueError)
+
+
+def test_stewart_error_is_importable_and_documented():
+    assert issubclass(sv.StewartError, ValueError)
+    assert sv.StewartError.__module__ == "stewart_vib"
+    assert "names the argument" in sv.StewartError.__doc__
+
+
+EXTREME = [1e300, -1e300, 1e-300, 5e-324, 1e154, 1e20, 0.0]
+
+
+@pytest.mark.parametrize("value", EXTREME)
+def test_extreme_finite_inputs_never_panic(value):
+    """Huge or tiny finite numbers give a result or a StewartError, never a PanicException
+    (which is a BaseException: it would escape `except Exception`)."""
+    calls = []
+    for i in range(6):
+        pose = np.array(HOME)
+        pose[i] = value
+        frame = np.eye(4)
+        frame[i % 3, 3] = value
+        calls += [
+            lambda pose=pose: P.stiffness(pose, frame="com"),
+            lambda pose=pose: P.modes(pose),
+            lambda pose=pose: P.overdamping(pose),
+            lambda pose=pose: P.analyze(pose),
+            lambda pose=pose: P.evaluate(pose[None, :], columns="all"),
+            lambda frame=frame: P.overdamping(HOME, frame=frame),
+            lambda frame=frame: P.modes(HOME, frame=frame),
+        ]
+    calls.append(lambda: sv.eigenstiffnesses(np.full((6, 6), value)))
+    calls.append(lambda: P.sweep(f"x={value}", columns="all"))
+    calls.append(lambda: sv.Platform.symmetric(mass=value))
+    calls.append(lambda: sv.Platform.symmetric(stiffness=value))
+    general = P.to_dict()
+    general["legs"]["damping"] = [value, 1e4, 2e4, 3e4, 4e4, 5e4]
+    calls.append(lambda: sv.Platform.from_dict(general).modes(HOME))
+    for call in calls:
+        try:
+            call()
+        except sv.StewartError:
+            pass
