@@ -202,7 +202,7 @@ pub(crate) fn evaluate<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let columns = columns_arg(columns)?;
-    let evaluator = Evaluator::new(platform.clone(), frame);
+    let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     let coordinates = |i: usize| {
         let p = poses[i];
         (i as u64, [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
@@ -234,7 +234,7 @@ pub(crate) fn sweep<'py>(
             ),
         ));
     }
-    let evaluator = Evaluator::new(platform.clone(), frame);
+    let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     let first = ids.start;
     let coordinates = |i: usize| {
         let id = first + i as u64;

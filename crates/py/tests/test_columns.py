@@ -61,7 +61,7 @@ def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
     return out
 
 
-def assert_column(actual, expected: list, name: str, rtol: float):
+def assert_column(actual, expected: list, name: str, rtol: float, atol: float = 1e-12):
     null = np.array([v is None for v in expected])
     mask = np.ma.getmaskarray(actual)
     assert_array_equal(mask, null, err_msg=f"{name}: nulls")
@@ -70,7 +70,7 @@ def assert_column(actual, expected: list, name: str, rtol: float):
     if data.dtype == bool or data.dtype == np.uint64:
         assert_array_equal(data, want.astype(data.dtype), err_msg=name)
     else:
-        assert_allclose(data, want.astype(float), rtol=rtol, atol=1e-12, err_msg=name)
+        assert_allclose(data, want.astype(float), rtol=rtol, atol=atol, err_msg=name)
 
 
 @pytest.mark.parametrize("damping", ["proportional", "general"])
@@ -87,6 +87,21 @@ def test_evaluate_equals_a_loop_over_the_per_pose_methods(rng, damping):
         for name in got:
             # grid coordinates go through degrees and back: a last-bit difference in the angles
             assert_column(got[name], want[name], name, rtol=1e-9)
+
+
+@pytest.mark.parametrize("damping", ["proportional", "general"])
+def test_default_columns_equal_the_per_pose_methods(rng, damping):
+    """The default columns alone take the core's fast kernel (extreme eigenvalues only) when
+    damping is proportional: still the per-pose methods' numbers, to 1e-9."""
+    p = sv.Platform.from_dict(random_platform_dict(rng, damping, stroke=True))
+    poses = np.array([random_pose(rng) for _ in range(60)])
+    for frame in ["com", "platform", random_frame(rng)]:
+        got = p.evaluate(poses, frame=frame)
+        want = expected_rows(p, poses, frame)
+        assert list(got) == DEFAULT
+        for name in got:
+            # min_eig may cross zero: absolute, relative to ‖ξ²K − 4N‖ (~10³)
+            assert_column(got[name], want[name], name, rtol=1e-9, atol=1e-6 if name == "min_eig" else 1e-12)
 
 
 def test_default_columns_and_types():
