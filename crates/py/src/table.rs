@@ -158,7 +158,8 @@ fn run<'py>(
                 .map_err(|e| invalid("threads", t, format!("could not start the thread pool: {e}")))?,
         ),
     };
-    let mut table = Table::new(columns, n);
+    // reserve a few windows, not `n`: an interrupted sweep of a large grid stays small
+    let mut table = Table::new(columns, n.min(8 * WINDOW));
     let mut start = 0;
     while start < n {
         let end = (start + WINDOW).min(n);

@@ -10,6 +10,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 import stewart_vib as sv
 
@@ -69,3 +70,45 @@ def test_two_python_threads_sweep_at_once():
     for r in results:
         for name in expected:
             np.testing.assert_array_equal(np.ma.getdata(r[name]), np.ma.getdata(expected[name]))
+
+
+def test_ctrl_c_interrupts_a_long_sweep():
+    """The sweep checks for signals between windows of poses: Ctrl-C (here
+    `_thread.interrupt_main`, sent every 50 ms while the sweep runs) stops it with
+    KeyboardInterrupt within a window or two (32768 poses each), long before the ten million
+    poses (a minute or more on one thread) are done; without the check the interrupt would
+    only be seen once the call returns, after about a thousand sends."""
+    import _thread
+    import signal
+
+    p = sv.Platform.default()
+    done = threading.Event()
+    raised = []
+    sent = [0]
+
+    def once(signum, frame):  # the first interrupt stops the sweep; later ones are ignored
+        if not raised:
+            raised.append(signum)
+            raise KeyboardInterrupt
+
+    def interrupt():
+        time.sleep(0.05)
+        while not done.is_set():  # until the interrupt is seen, whenever the sweep started
+            _thread.interrupt_main()
+            sent[0] += 1
+            done.wait(0.05)
+
+    previous = signal.signal(signal.SIGINT, once)
+    t = threading.Thread(target=interrupt)
+    t.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            p.sweep("x=-0.1:0.1:10000,y=-0.1:0.1:1000", threads=1)
+    finally:
+        done.set()
+        t.join()
+        for _ in range(3):
+            time.sleep(0)  # let any interrupt still pending reach `once`
+        signal.signal(signal.SIGINT, previous)
+    assert raised == [signal.SIGINT]
+    assert sent[0] < 100
