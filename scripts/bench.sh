@@ -1,0 +1,199 @@
+#!/usr/bin/env bash
+# The performance benchmark of stewart-sweep against the numpy baseline (docs/PERFORMANCE.md).
+#
+# One run: builds the release CLI (fat LTO, what users run), makes or reuses the Python venv
+# target/venv (numpy, pyarrow, threadpoolctl), then on one grid of ~10^7 poses times
+#   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
+#   and benches/numpy_baseline.py (vectorised numpy, compute only),
+# measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, and cross-checks the
+# numpy baseline against the CLI's Parquet on a small grid with unreachable poses.
+# Prints a Markdown table and writes it to target/bench/report.md. Takes ~5-8 minutes on
+# 2 cores. Exits non-zero if the cross-check fails.
+#
+# Environment (all optional):
+#   BENCH_GRID          the big grid        (default x=-0.1:0.1:251,y=-0.1:0.1:251,yaw=-10:10:160, 1.008e7 poses)
+#   BENCH_SMALL_GRID    the 10^5-pose grid  (default x=-0.1:0.1:50,y=-0.1:0.1:50,yaw=-10:10:40)
+#   BENCH_CHECK_GRID    the cross-check grid (default x=-0.3:0.3:21,y=-0.3:0.3:21,yaw=-30:30:21)
+#   BENCH_NUMPY_SUBSET=1  run numpy on a 10^6-pose subset of the big grid instead of all of it
+#                       (rates are per pose either way; the default, the same grid, takes
+#                       ~1-2 minutes here)
+#   BENCH_NUMPY_GRID    explicit grid for numpy (overrides BENCH_NUMPY_SUBSET)
+#   BENCH_THREADS       threads of the main stewart-sweep run (default 2)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+out=target/bench
+mkdir -p "$out"
+log="$out/log.txt"
+: >"$log"
+
+grid=${BENCH_GRID:-x=-0.1:0.1:251,y=-0.1:0.1:251,yaw=-10:10:160}
+small_grid=${BENCH_SMALL_GRID:-x=-0.1:0.1:50,y=-0.1:0.1:50,yaw=-10:10:40}
+check_grid=${BENCH_CHECK_GRID:-x=-0.3:0.3:21,y=-0.3:0.3:21,yaw=-30:30:21}
+subset_grid="x=-0.1:0.1:251,y=-0.1:0.1:251,yaw=-10:10:16"
+if [ -n "${BENCH_NUMPY_GRID:-}" ]; then
+  numpy_grid=$BENCH_NUMPY_GRID
+elif [ "${BENCH_NUMPY_SUBSET:-0}" = 1 ]; then
+  numpy_grid=$subset_grid
+else
+  numpy_grid=$grid
+fi
+threads=${BENCH_THREADS:-2}
+
+step() { printf '==> %s\n' "$*" >&2; printf '==> %s\n' "$*" >>"$log"; }
+
+# --- (a) build -------------------------------------------------------------------------
+step "cargo build --release -p stewart-sweep"
+cargo build --release --locked -p stewart-sweep 2>>"$log"
+bin=target/release/stewart-sweep
+
+# --- (b) venv --------------------------------------------------------------------------
+step "Python venv target/venv"
+venv=target/venv
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+py="$venv/bin/python"
+if ! "$py" -c 'import numpy, pyarrow, threadpoolctl' 2>/dev/null; then
+  "$py" -m pip install --quiet numpy pyarrow threadpoolctl >>"$log" 2>&1
+fi
+# Some processors get OPENBLAS_CORETYPE / OPENBLAS_L2_SIZE set machine-wide; they slow a
+# current numpy's OpenBLAS, so the baseline runs with both unset.
+pynum=(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$py")
+
+# --- /usr/bin/time for peak RSS --------------------------------------------------------
+if [ ! -x /usr/bin/time ] && command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  step "apt-get install time (for peak RSS)"
+  { apt-get update && apt-get install -y time; } >>"$log" 2>&1 || true
+fi
+have_time=0
+[ -x /usr/bin/time ] && have_time=1
+
+poses() {
+  "$py" -c 'import math, sys; sys.path.insert(0, "benches"); import numpy_baseline as nb
+print(math.prod(len(t) for t in nb.parse_grid(sys.argv[1])))' "$1"
+}
+
+# run NAME CMD...: wall-clock seconds into $wall, peak RSS (MiB) into $rss, CPU use (% of one
+# core, user + system) into $cpu; the command's output goes to the log
+run() {
+  local name=$1
+  shift
+  local tf="$out/time-$name.txt" t0 t1
+  printf -- '--- %s: %s\n' "$name" "$*" >>"$log"
+  t0=$(date +%s.%N)
+  if [ "$have_time" = 1 ]; then
+    /usr/bin/time -v -o "$tf" "$@" >>"$log" 2>&1
+  else
+    "$@" >>"$log" 2>&1
+  fi
+  t1=$(date +%s.%N)
+  wall=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }')
+  if [ "$have_time" = 1 ]; then
+    rss=$(awk -F': ' '/Maximum resident set size/ { printf "%.0f", $2 / 1024 }' "$tf")
+    cpu=$(awk -F': ' '/Percent of CPU/ { print $2 }' "$tf")
+    rm -f "$tf"
+  else
+    rss="n/a" cpu="n/a"
+  fi
+  printf -- '--- %s: %s s, peak RSS %s MiB, CPU %s\n' "$name" "$wall" "$rss" "$cpu" >>"$log"
+}
+
+rate() { awk -v n="$1" -v t="$2" 'BEGIN { printf "%.0f", n / t }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+sci() { awk -v n="$1" 'BEGIN { printf "%.3g", n }'; }
+mib() { awk -v b="$(stat -c %s "$1")" 'BEGIN { printf "%.1f MiB", b / 1048576 }'; }
+
+n_big=$(poses "$grid")
+n_small=$(poses "$small_grid")
+n_numpy=$(poses "$numpy_grid")
+n_check=$(poses "$check_grid")
+rows=()
+# row LABEL POSES WALL RATE RSS OUTPUT (CPU from the last run)
+row() { rows+=("| $1 | $2 | $3 | $4 | $5 | $cpu | $6 |"); }
+load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# --- (c, d, f) stewart-sweep on the big grid -------------------------------------------
+sweep=("$bin" --quiet --max-poses "$((n_big + 1))")
+step "stewart-sweep, $threads threads, Parquet, $(sci "$n_big") poses"
+run sweep-parquet "${sweep[@]}" --grid "$grid" --threads "$threads" --out "$out/map.parquet"
+r_par=$(rate "$n_big" "$wall")
+row "stewart-sweep, $threads threads, Parquet" "$n_big" "$wall" "$r_par" "$rss" "$(mib "$out/map.parquet")"
+rss_big=$rss
+rm -f "$out/map.parquet"
+
+step "stewart-sweep, 1 thread, Parquet, $(sci "$n_big") poses"
+run sweep-1thread "${sweep[@]}" --grid "$grid" --threads 1 --out "$out/map1.parquet"
+r_one=$(rate "$n_big" "$wall")
+row "stewart-sweep, 1 thread, Parquet" "$n_big" "$wall" "$r_one" "$rss" "$(mib "$out/map1.parquet")"
+rm -f "$out/map1.parquet"
+
+step "stewart-sweep, $threads threads, CSV, $(sci "$n_big") poses"
+run sweep-csv "${sweep[@]}" --grid "$grid" --threads "$threads" --out "$out/map.csv"
+r_csv=$(rate "$n_big" "$wall")
+row "stewart-sweep, $threads threads, CSV" "$n_big" "$wall" "$r_csv" "$rss" "$(mib "$out/map.csv")"
+rm -f "$out/map.csv"
+
+# --- (f) peak RSS at 10^5 poses (and its rate) ------------------------------------------
+step "stewart-sweep, $threads threads, Parquet, $(sci "$n_small") poses"
+run sweep-small "${sweep[@]}" --grid "$small_grid" --threads "$threads" --out "$out/small.parquet"
+rss_small=$rss
+timing="one run"
+if command -v hyperfine >/dev/null 2>&1; then
+  hyperfine --warmup 1 --runs 5 --export-json "$out/hyperfine-small.json" \
+    "$bin --quiet --grid '$small_grid' --threads $threads --out $out/small.parquet" >>"$log" 2>&1
+  wall=$("$py" -c 'import json, sys; print("%.3f" % json.load(open(sys.argv[1]))["results"][0]["mean"])' \
+    "$out/hyperfine-small.json")
+  timing="mean of 5, hyperfine"
+fi
+row "stewart-sweep, $threads threads, Parquet ($timing)" "$n_small" "$wall" "$(rate "$n_small" "$wall")" \
+  "$rss_small" "$(mib "$out/small.parquet")"
+rm -f "$out/small.parquet"
+
+# --- (c) the numpy baseline ----------------------------------------------------------------
+step "numpy baseline, $(sci "$n_numpy") poses"
+run numpy "${pynum[@]}" benches/numpy_baseline.py --grid "$numpy_grid"
+r_np=$(rate "$n_numpy" "$wall")
+row "numpy baseline (compute only, results discarded)" "$n_numpy" "$wall" "$r_np" "$rss" "-"
+np_config=$(grep -m1 '^numpy-config: numpy' "$log" | sed 's/^numpy-config: //')
+rss_numpy=$rss
+
+# --- (g) cross-check ---------------------------------------------------------------------
+step "cross-check on $(sci "$n_check") poses"
+"$bin" --quiet --grid "$check_grid" --threads "$threads" --out "$out/check.parquet" 2>>"$log"
+check_ok=1
+"${pynum[@]}" benches/numpy_baseline.py --grid "$check_grid" --check "$out/check.parquet" >"$out/check.txt" 2>&1 ||
+  check_ok=0
+cat "$out/check.txt" >>"$log"
+check_line=$(grep -m1 '^check:' "$out/check.txt" || echo "check: did not run (see $log)")
+rm -f "$out/check.parquet"
+load_end=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# --- report --------------------------------------------------------------------------------
+cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
+{
+  echo "# stewart-sweep benchmark"
+  echo
+  echo "$(date -u '+%Y-%m-%d %H:%M UTC'), $(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 2>/dev/null || echo ' (dirty tree)')"
+  echo
+  echo "- CPU: $cpu, $(nproc) cores available; load average $load_start at start, $load_end at end"
+  echo "- $(rustc --version); release profile (fat LTO, 1 codegen unit)"
+  echo "- $np_config; OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for numpy"
+  echo "- big grid \`$grid\`; numpy grid \`$numpy_grid\`"
+  echo
+  echo "| run | poses | wall s | poses/s | peak RSS MiB | CPU | output |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
+  printf '%s\n' "${rows[@]}"
+  echo
+  echo "| derived | value |"
+  echo "| --- | ---: |"
+  echo "| stewart-sweep ($threads threads, writing Parquet) / numpy (computing only) | $(ratio "$r_par" "$r_np") x |"
+  echo "| stewart-sweep (1 thread) / numpy (one thread in practice) | $(ratio "$r_one" "$r_np") x |"
+  echo "| stewart-sweep speed-up, $threads threads / 1 thread | $(ratio "$r_par" "$r_one") x |"
+  echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
+  echo "| peak RSS, $(sci "$n_small") -> $(sci "$n_big") poses | $rss_small -> $rss_big MiB |"
+  echo "| numpy peak RSS ($(sci "$n_numpy") poses, 65536-pose chunks) | $rss_numpy MiB |"
+  echo
+  echo "Cross-check ($(sci "$n_check") poses, \`$check_grid\`): $check_line"
+} | tee "$out/report.md"
+echo "(details: $log)" >&2
+
+[ "$check_ok" = 1 ] && [[ $check_line == "check: PASS"* ]]
