@@ -28,7 +28,9 @@ if [ -f crates/py/pyproject.toml ]; then
   [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
   "$venv/bin/python" -m pip install --quiet -r crates/py/requirements-test.txt
-  "$venv/bin/python" -m maturin build --release --quiet -m crates/py/Cargo.toml -o target/wheels-test
+  rm -rf target/wheels-test
+  # the dev profile is opt-level 3 (see Cargo.toml): no fat LTO in the test command
+  "$venv/bin/python" -m maturin build --profile dev --quiet -m crates/py/Cargo.toml -o target/wheels-test
   "$venv/bin/python" -m pip install --quiet --force-reinstall --no-deps target/wheels-test/stewart_vib-*.whl
   (cd crates/py && "$venv/bin/python" -m pytest -q tests)
 fi

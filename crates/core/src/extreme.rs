@@ -35,51 +35,12 @@ pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
     }
     let mut d = [0.0; N];
     let mut e = [0.0; N];
-    for k in 0..N - 2 {
-        // reflect x = a[k+1.., k] onto alpha·e₁
-        let mut norm2 = 0.0;
-        for i in k + 1..N {
-            norm2 += a[i][k] * a[i][k];
-        }
-        let x0 = a[k + 1][k];
-        d[k] = a[k][k];
-        let tail2 = norm2 - x0 * x0;
-        if tail2 <= f64::MIN_POSITIVE {
-            e[k] = x0;
-            continue;
-        }
-        let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
-        let mut v = [0.0; N];
-        for i in k + 1..N {
-            v[i] = a[i][k];
-        }
-        v[k + 1] -= alpha;
-        let vtv = tail2 + v[k + 1] * v[k + 1];
-        let beta = 2.0 / vtv;
-        // p = beta · A22 v
-        let mut p = [0.0; N];
-        for i in k + 1..N {
-            let mut s = 0.0;
-            for j in k + 1..N {
-                s += a[i][j] * v[j];
-            }
-            p[i] = beta * s;
-        }
-        let mut vp = 0.0;
-        for i in k + 1..N {
-            vp += v[i] * p[i];
-        }
-        let kk = 0.5 * beta * vp;
-        for i in k + 1..N {
-            p[i] -= kk * v[i];
-        }
-        for i in k + 1..N {
-            for j in k + 1..N {
-                a[i][j] -= v[i] * p[j] + p[i] * v[j];
-            }
-        }
-        e[k] = alpha;
-    }
+    // one call per column with a constant `K`, so that every loop has constant bounds and
+    // is unrolled (measured: a third of the instructions of the loop over k)
+    reflect::<0>(&mut a, &mut d, &mut e);
+    reflect::<1>(&mut a, &mut d, &mut e);
+    reflect::<2>(&mut a, &mut d, &mut e);
+    reflect::<3>(&mut a, &mut d, &mut e);
     d[N - 2] = a[N - 2][N - 2];
     d[N - 1] = a[N - 1][N - 1];
     e[N - 2] = a[N - 1][N - 2];
@@ -90,6 +51,53 @@ pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
         e2[k] = if e[k].abs() <= f64::EPSILON * (d[k].abs() + d[k + 1].abs()) { 0.0 } else { e[k] * e[k] };
     }
     Tridiagonal { d, e2, e }
+}
+
+/// Householder step `K`: reflect column `K` below the diagonal onto `e[K]·e₁`.
+#[inline]
+fn reflect<const K: usize>(a: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N]) {
+    let mut tail2 = 0.0;
+    for i in K + 2..N {
+        tail2 += a[i][K] * a[i][K];
+    }
+    let x0 = a[K + 1][K];
+    d[K] = a[K][K];
+    let norm2 = tail2 + x0 * x0;
+    if tail2 <= f64::MIN_POSITIVE {
+        e[K] = x0;
+        return;
+    }
+    let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
+    let mut v = [0.0; N];
+    for i in K + 1..N {
+        v[i] = a[i][K];
+    }
+    v[K + 1] -= alpha;
+    let vtv = tail2 + v[K + 1] * v[K + 1];
+    let beta = 2.0 / vtv;
+    // p = beta · A22 v
+    let mut p = [0.0; N];
+    for i in K + 1..N {
+        let mut s = 0.0;
+        for j in K + 1..N {
+            s += a[i][j] * v[j];
+        }
+        p[i] = beta * s;
+    }
+    let mut vp = 0.0;
+    for i in K + 1..N {
+        vp += v[i] * p[i];
+    }
+    let kk = 0.5 * beta * vp;
+    for i in K + 1..N {
+        p[i] -= kk * v[i];
+    }
+    for i in K + 1..N {
+        for j in K + 1..N {
+            a[i][j] -= v[i] * p[j] + p[i] * v[j];
+        }
+    }
+    e[K] = alpha;
 }
 
 impl Tridiagonal {
@@ -118,40 +126,71 @@ impl Tridiagonal {
         if hi - lo == 1 {
             return Some(d(lo));
         }
+        let Some(mut cur) = self.laguerre_terms(lo, hi, sign, x) else { return Some(x) };
         for _ in 0..100 {
-            // pivots qₖ of T − xI and their first two derivatives in x
-            let (mut q, mut q1, mut q2) = (d(lo) - x, -1.0, 0.0);
-            if q <= 0.0 {
-                return Some(x);
-            }
-            let mut g = q1 / q;
-            let mut h = g * g - q2 / q;
-            for k in lo + 1..hi {
-                let r = 1.0 / q;
-                let b2 = self.e2[k - 1];
-                let (q1p, q2p) = (q1, q2);
-                q = d(k) - x - b2 * r;
-                q1 = -1.0 + b2 * q1p * r * r;
-                q2 = b2 * (q2p * r * r - 2.0 * q1p * q1p * r * r * r);
-                if q <= 0.0 {
-                    return Some(x); // reached the root to within round-off
-                }
-                let gk = q1 / q;
-                g += gk;
-                h += gk * gk - q2 / q;
-            }
-            // Laguerre: G = p'/p < 0 below the spectrum; the step moves right
-            let disc = ((n - 1.0) * (n * h - g * g)).max(0.0);
-            let step = n / (g - disc.sqrt());
+            let (g, h) = cur;
+            let spread = (n * h - g * g).max(0.0);
+            // Laguerre's step (safe: never passes the least root)
+            let step = n / (g - ((n - 1.0) * spread).sqrt());
             if !step.is_finite() {
                 return Some(x);
             }
-            x -= step;
-            if step.abs() <= 4.0 * f64::EPSILON * x.abs() + 1e-17 * scale {
-                return Some(x);
+            let x1 = x - step;
+            if step.abs() <= 4.0 * f64::EPSILON * x1.abs() + 1e-17 * scale {
+                return Some(x1);
+            }
+            // Far from a pair of close roots (the symmetric platforms' modes come in pairs)
+            // G²/H ≈ 2 and the plain step only shrinks the distance by a constant factor;
+            // the step for a double root jumps to the pair. Accept it only if the Sturm
+            // pivots show it is still below the root. (Larger multiplicities overshoot more
+            // often than they help: measured.)
+            let m = (g * g / h - 0.5).floor().clamp(1.0, 2.0);
+            if m >= 2.0 {
+                let xm = x - n / (g - ((n - m) / m * spread).sqrt());
+                if xm > x1
+                    && let Some(t) = self.laguerre_terms(lo, hi, sign, xm)
+                {
+                    (x, cur) = (xm, t);
+                    continue;
+                }
+            }
+            match self.laguerre_terms(lo, hi, sign, x1) {
+                Some(t) => (x, cur) = (x1, t),
+                None => return Some(x1), // at the root to within round-off
             }
         }
         None
+    }
+
+    /// `(G, H) = (p'/p, −(p'/p)')` of `p(x) = det(sign·T − xI)` on the block `[lo, hi)`,
+    /// from the pivots `qₖ` of the `LDLᵀ` recurrence and their derivatives; `None` if a
+    /// pivot is not positive (`x` is not below the spectrum).
+    #[inline]
+    fn laguerre_terms(&self, lo: usize, hi: usize, sign: f64, x: f64) -> Option<(f64, f64)> {
+        let mut q = sign * self.d[lo] - x;
+        if q <= 0.0 {
+            return None;
+        }
+        let (mut q1, mut q2) = (-1.0f64, 0.0f64);
+        let mut r = 1.0 / q;
+        let mut g = q1 * r;
+        let mut h = g * g;
+        for k in lo + 1..hi {
+            let b2 = self.e2[k - 1];
+            let r2 = r * r;
+            let nq2 = b2 * r2 * (q2 - 2.0 * q1 * q1 * r);
+            q1 = -1.0 + b2 * q1 * r2;
+            q2 = nq2;
+            q = sign * self.d[k] - x - b2 * r;
+            if q <= 0.0 {
+                return None;
+            }
+            r = 1.0 / q;
+            let gk = q1 * r;
+            g += gk;
+            h += gk * gk - q2 * r;
+        }
+        Some((g, h))
     }
 
     /// Least eigenvalue (`sign = 1`) or minus the largest (`sign = −1`).
