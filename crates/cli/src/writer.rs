@@ -19,8 +19,8 @@ use stewart_vib::{Column, ColumnType, Row, Value};
 const ROW_GROUP_ROWS: usize = 1 << 19;
 /// Estimated encoded bytes per Parquet row group at most: bounds the writer's buffer.
 const ROW_GROUP_BYTES: usize = 32 << 20;
-/// zstd level: a good ratio at a speed far above the analysis.
-const ZSTD_LEVEL: i32 = 3;
+/// zstd level 1: measured 1.3x the speed of level 3 on sweep output for a few percent of size.
+const ZSTD_LEVEL: i32 = 1;
 
 /// A sink for the sweep's rows, in pose-id order.
 pub(crate) trait RowWriter: Send {

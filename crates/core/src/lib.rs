@@ -65,6 +65,11 @@ pub use platform::{Legs, Payload, Platform, Symmetric};
 pub use pose::Pose;
 pub use screw::{ScrewAxis, reciprocal_product, screw_axis, skew};
 
+/// The README's Rust example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 /// The names most programs need.
 pub mod prelude {
     pub use crate::{Analysis, Error, FrameChoice, Mat6, Platform, Pose, Screw, Wrench};
