@@ -11,7 +11,7 @@ use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::schema::types::ColumnPath;
 use stewart_vib::{Column, ColumnType, Row, Value};
 
@@ -46,10 +46,12 @@ impl<W: Write + Send> ParquetRows<W> {
             .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
             .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
             .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
+        // no dictionary anywhere: floats and pose ids are (nearly) all distinct, booleans are
+        // bit-packed anyway; statistics per column chunk (row group), enough for readers
+        // to skip row groups, at a fraction of the cost of per-page statistics (measured)
+        props = props.set_dictionary_enabled(false).set_statistics_enabled(EnabledStatistics::Chunk);
         for c in columns {
-            if c.column_type() == ColumnType::Float64 {
-                props = props.set_column_dictionary_enabled(ColumnPath::from(c.name()), false);
-            }
+            props = props.set_column_dictionary_enabled(ColumnPath::from(c.name()), false);
         }
         let writer = ArrowWriter::try_new(out, schema.clone(), Some(props.build()))
             .context("could not start the Parquet file")?;

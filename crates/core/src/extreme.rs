@@ -144,7 +144,7 @@ impl Tridiagonal {
             // the step for a double root jumps to the pair. Accept it only if the Sturm
             // pivots show it is still below the root. (Larger multiplicities overshoot more
             // often than they help: measured.)
-            let m = (g * g / h - 0.5).floor().clamp(1.0, 2.0);
+            let m = if g * g >= 2.5 * h { 2.0 } else { 1.0 }; // round(G²/H) clamped to {1, 2}
             if m >= 2.0 {
                 let xm = x - n / (g - ((n - m) / m * spread).sqrt());
                 if xm > x1
