@@ -220,6 +220,121 @@ pub fn min_eigenvalue(m: &Mat6) -> Option<f64> {
     tridiagonalize(m).extreme(1.0)
 }
 
+/// One lane of [`lockstep_min`]: where the iteration stands.
+#[derive(Clone, Copy)]
+enum Lane {
+    /// Evaluating `cand`; `safe` is the plain Laguerre point to fall back on when `cand`
+    /// was a double-root step that passed the root.
+    Trying { x: f64, cand: f64, safe: Option<f64> },
+    /// Settled.
+    Done(f64),
+}
+
+/// The least eigenvalue of `signs[l]·tₗ` for `L` unsplit tridiagonals at once: the same
+/// iteration as [`Tridiagonal::extreme`], with the `L` pivot recurrences (independent
+/// chains of divisions) interleaved in one loop so that their latencies overlap.
+fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Option<[f64; L]> {
+    let n = N as f64;
+    let scale: [f64; L] = std::array::from_fn(|l| ts[l].norm_bound());
+    let mut lanes: [Lane; L] = std::array::from_fn(|l| {
+        let t = ts[l];
+        let mut x = f64::INFINITY;
+        for k in 0..N {
+            let lft = if k > 0 { t.e[k - 1].abs() } else { 0.0 };
+            x = x.min(signs[l] * t.d[k] - lft - t.e[k].abs());
+        }
+        x -= 1e-12 * scale[l] + f64::MIN_POSITIVE;
+        Lane::Trying { x, cand: x, safe: None }
+    });
+    for _ in 0..200 {
+        if lanes.iter().all(|l| matches!(l, Lane::Done(_))) {
+            break;
+        }
+        // evaluate every lane's candidate, the recurrences interleaved
+        let xs: [f64; L] = std::array::from_fn(|l| match lanes[l] {
+            Lane::Trying { cand, .. } => cand,
+            Lane::Done(v) => v - scale[l], // harmless work, discarded
+        });
+        let mut q: [f64; L] = std::array::from_fn(|l| signs[l] * ts[l].d[0] - xs[l]);
+        let mut ok: [bool; L] = std::array::from_fn(|l| q[l] > 0.0);
+        let mut q1 = [-1.0f64; L];
+        let mut q2 = [0.0f64; L];
+        let mut r: [f64; L] = std::array::from_fn(|l| 1.0 / q[l]);
+        let mut g: [f64; L] = std::array::from_fn(|l| q1[l] * r[l]);
+        let mut h: [f64; L] = std::array::from_fn(|l| g[l] * g[l]);
+        for k in 1..N {
+            for l in 0..L {
+                let b2 = ts[l].e2[k - 1];
+                let r2 = r[l] * r[l];
+                let nq2 = b2 * r2 * (q2[l] - 2.0 * q1[l] * q1[l] * r[l]);
+                q1[l] = -1.0 + b2 * q1[l] * r2;
+                q2[l] = nq2;
+                q[l] = signs[l] * ts[l].d[k] - xs[l] - b2 * r[l];
+                ok[l] &= q[l] > 0.0;
+                r[l] = 1.0 / q[l];
+                let gk = q1[l] * r[l];
+                g[l] += gk;
+                h[l] += gk * gk - q2[l] * r[l];
+            }
+        }
+        for l in 0..L {
+            let Lane::Trying { x, cand, safe } = lanes[l] else { continue };
+            if !ok[l] {
+                lanes[l] = match safe {
+                    // the double-root step passed the root: take the plain step instead
+                    Some(s) => Lane::Trying { x, cand: s, safe: None },
+                    // the plain step can only pass it by round-off: settled
+                    None => Lane::Done(if cand == x { x } else { cand }),
+                };
+                continue;
+            }
+            let x = cand;
+            let (gl, hl) = (g[l], h[l]);
+            let spread = (n * hl - gl * gl).max(0.0);
+            let step = n / (gl - ((n - 1.0) * spread).sqrt());
+            if !step.is_finite() {
+                lanes[l] = Lane::Done(x);
+                continue;
+            }
+            let x1 = x - step;
+            if step.abs() <= 4.0 * f64::EPSILON * x1.abs() + 1e-17 * scale[l] {
+                lanes[l] = Lane::Done(x1);
+                continue;
+            }
+            lanes[l] = if gl * gl >= 2.5 * hl {
+                let xm = x - n / (gl - ((n - 2.0) / 2.0 * spread).sqrt());
+                if xm > x1 {
+                    Lane::Trying { x, cand: xm, safe: Some(x1) }
+                } else {
+                    Lane::Trying { x, cand: x1, safe: None }
+                }
+            } else {
+                Lane::Trying { x, cand: x1, safe: None }
+            };
+        }
+    }
+    let mut out = [0.0; L];
+    for l in 0..L {
+        let Lane::Done(v) = lanes[l] else { return None };
+        out[l] = v;
+    }
+    Some(out)
+}
+
+/// `(λ_min(a), λ_max(a), λ_min(m))` of two symmetric 6×6 matrices (lower triangles read):
+/// what the sweep kernel needs, the three iterations interleaved. `None` if an iteration
+/// did not settle.
+pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
+    let (ta, tm) = (tridiagonalize(a), tridiagonalize(m));
+    let unsplit = |t: &Tridiagonal| t.e2[..N - 1].iter().all(|&e| e != 0.0);
+    if unsplit(&ta) && unsplit(&tm) {
+        let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0])?;
+        Some((lo, -hi, mm))
+    } else {
+        Some((ta.extreme(1.0)?, -ta.extreme(-1.0)?, tm.extreme(1.0)?))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,6 +360,11 @@ mod tests {
         let ok = |a: f64, b: f64| (a - b).abs() <= 1e-10 * b.abs().max(1e-4 * norm).max(f64::MIN_POSITIVE);
         assert!(ok(lo, rlo), "{what}: λ_min {lo} vs {rlo}");
         assert!(ok(hi, rhi), "{what}: λ_max {hi} vs {rhi}");
+        // the interleaved kernel path, with the same matrix and its negative as the second
+        let (klo, khi, kmm) = kernel_extremes(m, &(-m)).unwrap_or_else(|| panic!("{what}: lockstep did not settle"));
+        assert!(ok(klo, rlo), "{what}: lockstep λ_min {klo} vs {rlo}");
+        assert!(ok(khi, rhi), "{what}: lockstep λ_max {khi} vs {rhi}");
+        assert!(ok(kmm, -rhi), "{what}: lockstep λ_min(−M) {kmm} vs {}", -rhi);
     }
 
     #[test]

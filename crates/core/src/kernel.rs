@@ -12,7 +12,7 @@
 //!   ratio `ξμ/2` is at `μ_min`.
 
 use crate::error::{Error, Result};
-use crate::extreme::{extreme_eigenvalues, min_eigenvalue};
+use crate::extreme::kernel_extremes;
 use crate::frame::{Frame, FrameChoice};
 use crate::linalg::sym_eigen;
 use crate::math::{Mat6, Rot3, Vec3};
@@ -116,30 +116,26 @@ impl Kernel {
                 a[(r, c)] = k[(r, c)] * self.inv_sqrt_d[r] * self.inv_sqrt_d[c];
             }
         }
-        let (lo, hi) = if let Some(v) = extreme_eigenvalues(&a) {
-            v
-        } else {
-            let (v, _) = sym_eigen(&full(&a), "D^-1/2 K D^-1/2")?;
-            (v[0], v[5])
-        };
-        let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let xi = self.xi;
         let mut m = k * (xi * xi);
         for i in 0..6 {
             m[(i, i)] -= 4.0 * self.d[i];
         }
-        let min_eig = match self.frame {
-            FrameChoice::Com => min_of(&m)?,
-            other => {
-                // s_com = Y s_F with Y = X_com⁻¹ X_F; M_F = Yᵀ M_com Y
-                let target = other.resolve_with(pose, f);
-                let y =
-                    f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?
-                        * target.twist_to_base();
-                let mf = y.transpose() * full(&m) * y;
-                min_of(&mf)?
-            }
+        if self.frame != FrameChoice::Com {
+            // s_com = Y s_F with Y = X_com⁻¹ X_F; M_F = Yᵀ M_com Y
+            let target = self.frame.resolve_with(pose, f);
+            let y = f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?
+                * target.twist_to_base();
+            m = y.transpose() * full(&m) * y;
+        }
+        let (lo, hi, min_eig) = if let Some(v) = kernel_extremes(&a, &m) {
+            v
+        } else {
+            let (va, _) = sym_eigen(&full(&a), "D^-1/2 K D^-1/2")?;
+            let (vm, _) = sym_eigen(&full(&m), "ξ²K − 4N")?;
+            (va[0], va[5], vm[0])
         };
+        let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let singular = mu2_min * SINGULAR_RATIO_SQ <= mu2_max;
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
         let decay = |mu: f64| -proportional_pair(mu, xi).0.re;
@@ -153,13 +149,6 @@ impl Kernel {
             margin: xi * xi * mu2_min - 4.0,
             xi_req_s: crate::overdamping::xi_required(mu_min, singular),
         })
-    }
-}
-
-fn min_of(m: &Mat6) -> Result<f64> {
-    match min_eigenvalue(m) {
-        Some(v) => Ok(v),
-        None => Ok(sym_eigen(&full(m), "ξ²K − 4N")?.0[0]),
     }
 }
 

@@ -47,7 +47,7 @@ pub use error::{Error, Result};
 pub use evaluate::{
     Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, parse_columns, row_values,
 };
-pub use extreme::{extreme_eigenvalues, min_eigenvalue};
+pub use extreme::{extreme_eigenvalues, kernel_extremes, min_eigenvalue};
 pub use frame::{Frame, FrameChoice};
 pub use grid::{AXES, Axis, Grid, Shard, pose_from_coordinates};
 pub use kernel::DefaultValues;
