@@ -13,11 +13,11 @@
 
 use crate::error::{Error, Result};
 use crate::extreme::kernel_extremes;
-use crate::frame::{Frame, FrameChoice};
+use crate::frame::FrameChoice;
 use crate::linalg::sym_eigen;
-use crate::math::{Mat6, Rot3, Vec3};
+use crate::math::{Mat6, Vec3};
 use crate::modes::proportional_pair;
-use crate::platform::Platform;
+use crate::platform::{Payload, Platform};
 use crate::pose::Pose;
 
 /// `singular` is flagged when `μ_max/μ_min` exceeds this (see [`crate::SINGULAR_CONDITION`]).
@@ -52,13 +52,11 @@ pub(crate) struct Kernel {
     /// Platform joints relative to the centre of mass, in principal axes.
     b_com: [Vec3; 6],
     base: [Vec3; 6],
-    /// Principal axes of the payload in platform axes.
-    principal: Rot3,
-    com_p: Vec3,
     /// `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
     d: [f64; 6],
     inv_sqrt_d: [f64; 6],
     frame: FrameChoice,
+    payload: Payload,
 }
 
 impl Kernel {
@@ -76,22 +74,16 @@ impl Kernel {
             k: p.legs.stiffness,
             b_com,
             base: p.base_joints,
-            principal: pa,
-            com_p: cp,
             d,
             inv_sqrt_d: d.map(|x| 1.0 / x.sqrt()),
             frame,
+            payload: p.payload.clone(),
         })
-    }
-
-    /// The com frame at a pose.
-    fn com_frame(&self, pose: &Pose) -> Frame {
-        Frame::new(pose.rotation * self.principal, pose.transform_point(&self.com_p))
     }
 
     /// Default values at a reachable pose; `legs_ok` must have been checked by the caller.
     pub(crate) fn evaluate(&self, pose: &Pose) -> Result<DefaultValues> {
-        let f = self.com_frame(pose);
+        let f = self.payload.com_frame(pose);
         let qt = f.rotation.inverse();
         // K in the com frame, lower triangle, from wrenches (b' × u; u), b' = b − c
         let mut k = Mat6::zeros();
@@ -123,7 +115,7 @@ impl Kernel {
         }
         if self.frame != FrameChoice::Com {
             // s_com = Y s_F with Y = X_com⁻¹ X_F; M_F = Yᵀ M_com Y
-            let target = self.frame.resolve_with(pose, f);
+            let target = self.frame.resolve(pose, &self.payload);
             let y = f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?
                 * target.twist_to_base();
             m = y.transpose() * full(&m) * y;
@@ -155,16 +147,4 @@ impl Kernel {
 /// The full symmetric matrix from its lower triangle.
 fn full(m: &Mat6) -> Mat6 {
     Mat6::from_fn(|r, c| m[(r.max(c), r.min(c))])
-}
-
-impl FrameChoice {
-    /// As [`FrameChoice::resolve`], with the com frame already known.
-    fn resolve_with(&self, pose: &Pose, com: Frame) -> Frame {
-        match self {
-            FrameChoice::Base => Frame::base(),
-            FrameChoice::Platform => Frame::new(pose.rotation, pose.position),
-            FrameChoice::Com => com,
-            FrameChoice::Custom(f) => *f,
-        }
-    }
 }
