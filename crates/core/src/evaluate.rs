@@ -303,7 +303,7 @@ impl Evaluator {
         for i in 0..6 {
             let l = (pose.transform_point(&self.platform.platform_joints[i]) - self.platform.base_joints[i]).norm();
             leg_lengths[i] = l;
-            reachable &= l > crate::legs::MIN_LEG_LENGTH && self.platform.legs.in_stroke(l);
+            reachable &= self.platform.legs.in_stroke(l);
         }
         if !reachable {
             return Ok(Row { pose_id, coordinates, leg_lengths, reachable: false, values: None });

@@ -100,6 +100,35 @@ fn reflect<const K: usize>(a: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64
     e[K] = alpha;
 }
 
+/// What one Laguerre iteration proposes from `x` below the spectrum, with
+/// `(G, H) = (p′/p, −(p′/p)′)` at `x` (degree `n`).
+enum Step {
+    /// The step was below round-off: the root.
+    Settled(f64),
+    /// `safe`: Laguerre's point, never past the least root. `pair`: the step for a double
+    /// root, further right, to be kept only if the Sturm pivots there are still positive.
+    Next { safe: f64, pair: Option<f64> },
+}
+
+/// One Laguerre step. Far from a pair of close roots (the symmetric platforms' modes come
+/// in pairs) `G²/H ≈ 2` and the plain step only shrinks the distance by a constant factor;
+/// the step for a double root jumps to the pair. (Larger multiplicities overshoot more
+/// often than they help: measured.)
+fn laguerre_step(n: f64, x: f64, g: f64, h: f64, scale: f64) -> Step {
+    let spread = (n * h - g * g).max(0.0);
+    let step = n / (g - ((n - 1.0) * spread).sqrt());
+    if !step.is_finite() {
+        return Step::Settled(x);
+    }
+    let safe = x - step;
+    if step.abs() <= 4.0 * f64::EPSILON * safe.abs() + 1e-17 * scale {
+        return Step::Settled(safe);
+    }
+    // round(G²/H) clamped to {1, 2}
+    let pair = (g * g >= 2.5 * h).then(|| x - n / (g - ((n - 2.0) / 2.0 * spread).sqrt())).filter(|&xm| xm > safe);
+    Step::Next { safe, pair }
+}
+
 impl Tridiagonal {
     fn norm_bound(&self) -> f64 {
         let mut s = 0.0f64;
@@ -110,53 +139,42 @@ impl Tridiagonal {
         s
     }
 
+    /// A Gershgorin lower bound of the block `[lo, hi)` of `sign·T`, nudged below.
+    fn gershgorin_below(&self, lo: usize, hi: usize, sign: f64, scale: f64) -> f64 {
+        let mut x = f64::INFINITY;
+        for k in lo..hi {
+            let l = if k > lo { self.e[k - 1].abs() } else { 0.0 };
+            let r = if k + 1 < hi { self.e[k].abs() } else { 0.0 };
+            x = x.min(sign * self.d[k] - l - r);
+        }
+        x - 1e-12 * scale - f64::MIN_POSITIVE
+    }
+
     /// Least eigenvalue of the block `[lo, hi)` (unreduced or not), or `None` if the
     /// iteration did not settle within its cap.
     fn block_min(&self, lo: usize, hi: usize, sign: f64, scale: f64) -> Option<f64> {
         let n = (hi - lo) as f64;
         let d = |k: usize| sign * self.d[k];
-        // Gershgorin lower bound of the block, nudged below
-        let mut x = f64::INFINITY;
-        for k in lo..hi {
-            let l = if k > lo { self.e[k - 1].abs() } else { 0.0 };
-            let r = if k + 1 < hi { self.e[k].abs() } else { 0.0 };
-            x = x.min(d(k) - l - r);
-        }
-        x -= 1e-12 * scale + f64::MIN_POSITIVE;
+        let mut x = self.gershgorin_below(lo, hi, sign, scale);
         if hi - lo == 1 {
             return Some(d(lo));
         }
         let Some(mut cur) = self.laguerre_terms(lo, hi, sign, x) else { return Some(x) };
         for _ in 0..100 {
             let (g, h) = cur;
-            let spread = (n * h - g * g).max(0.0);
-            // Laguerre's step (safe: never passes the least root)
-            let step = n / (g - ((n - 1.0) * spread).sqrt());
-            if !step.is_finite() {
-                return Some(x);
+            let (safe, pair) = match laguerre_step(n, x, g, h, scale) {
+                Step::Settled(v) => return Some(v),
+                Step::Next { safe, pair } => (safe, pair),
+            };
+            if let Some(xm) = pair
+                && let Some(t) = self.laguerre_terms(lo, hi, sign, xm)
+            {
+                (x, cur) = (xm, t);
+                continue;
             }
-            let x1 = x - step;
-            if step.abs() <= 4.0 * f64::EPSILON * x1.abs() + 1e-17 * scale {
-                return Some(x1);
-            }
-            // Far from a pair of close roots (the symmetric platforms' modes come in pairs)
-            // G²/H ≈ 2 and the plain step only shrinks the distance by a constant factor;
-            // the step for a double root jumps to the pair. Accept it only if the Sturm
-            // pivots show it is still below the root. (Larger multiplicities overshoot more
-            // often than they help: measured.)
-            let m = if g * g >= 2.5 * h { 2.0 } else { 1.0 }; // round(G²/H) clamped to {1, 2}
-            if m >= 2.0 {
-                let xm = x - n / (g - ((n - m) / m * spread).sqrt());
-                if xm > x1
-                    && let Some(t) = self.laguerre_terms(lo, hi, sign, xm)
-                {
-                    (x, cur) = (xm, t);
-                    continue;
-                }
-            }
-            match self.laguerre_terms(lo, hi, sign, x1) {
-                Some(t) => (x, cur) = (x1, t),
-                None => return Some(x1), // at the root to within round-off
+            match self.laguerre_terms(lo, hi, sign, safe) {
+                Some(t) => (x, cur) = (safe, t),
+                None => return Some(safe), // at the root to within round-off
             }
         }
         None
@@ -225,7 +243,7 @@ pub fn min_eigenvalue(m: &Mat6) -> Option<f64> {
 enum Lane {
     /// Evaluating `cand`; `safe` is the plain Laguerre point to fall back on when `cand`
     /// was a double-root step that passed the root.
-    Trying { x: f64, cand: f64, safe: Option<f64> },
+    Trying { cand: f64, safe: Option<f64> },
     /// Settled.
     Done(f64),
 }
@@ -237,14 +255,8 @@ fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Optio
     let n = N as f64;
     let scale: [f64; L] = std::array::from_fn(|l| ts[l].norm_bound());
     let mut lanes: [Lane; L] = std::array::from_fn(|l| {
-        let t = ts[l];
-        let mut x = f64::INFINITY;
-        for k in 0..N {
-            let lft = if k > 0 { t.e[k - 1].abs() } else { 0.0 };
-            x = x.min(signs[l] * t.d[k] - lft - t.e[k].abs());
-        }
-        x -= 1e-12 * scale[l] + f64::MIN_POSITIVE;
-        Lane::Trying { x, cand: x, safe: None }
+        let x = ts[l].gershgorin_below(0, N, signs[l], scale[l]);
+        Lane::Trying { cand: x, safe: None }
     });
     for _ in 0..200 {
         if lanes.iter().all(|l| matches!(l, Lane::Done(_))) {
@@ -278,38 +290,20 @@ fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Optio
             }
         }
         for l in 0..L {
-            let Lane::Trying { x, cand, safe } = lanes[l] else { continue };
+            let Lane::Trying { cand, safe } = lanes[l] else { continue };
             if !ok[l] {
                 lanes[l] = match safe {
                     // the double-root step passed the root: take the plain step instead
-                    Some(s) => Lane::Trying { x, cand: s, safe: None },
+                    Some(s) => Lane::Trying { cand: s, safe: None },
                     // the plain step can only pass it by round-off: settled
-                    None => Lane::Done(if cand == x { x } else { cand }),
+                    None => Lane::Done(cand),
                 };
                 continue;
             }
-            let x = cand;
-            let (gl, hl) = (g[l], h[l]);
-            let spread = (n * hl - gl * gl).max(0.0);
-            let step = n / (gl - ((n - 1.0) * spread).sqrt());
-            if !step.is_finite() {
-                lanes[l] = Lane::Done(x);
-                continue;
-            }
-            let x1 = x - step;
-            if step.abs() <= 4.0 * f64::EPSILON * x1.abs() + 1e-17 * scale[l] {
-                lanes[l] = Lane::Done(x1);
-                continue;
-            }
-            lanes[l] = if gl * gl >= 2.5 * hl {
-                let xm = x - n / (gl - ((n - 2.0) / 2.0 * spread).sqrt());
-                if xm > x1 {
-                    Lane::Trying { x, cand: xm, safe: Some(x1) }
-                } else {
-                    Lane::Trying { x, cand: x1, safe: None }
-                }
-            } else {
-                Lane::Trying { x, cand: x1, safe: None }
+            lanes[l] = match laguerre_step(n, cand, g[l], h[l], scale[l]) {
+                Step::Settled(v) => Lane::Done(v),
+                Step::Next { safe, pair: Some(xm) } => Lane::Trying { cand: xm, safe: Some(safe) },
+                Step::Next { safe, pair: None } => Lane::Trying { cand: safe, safe: None },
             };
         }
     }

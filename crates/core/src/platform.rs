@@ -165,9 +165,12 @@ impl Legs {
         same.then_some(xi0)
     }
 
-    /// Whether a leg of this length is inside the stroke.
+    /// Whether a leg of this length is inside the stroke — and long enough
+    /// ([`crate::MIN_LEG_LENGTH`]) to have a direction: the one reachability rule.
     pub fn in_stroke(&self, length: f64) -> bool {
-        self.length_min.is_none_or(|l| length >= l) && self.length_max.is_none_or(|l| length <= l)
+        length > crate::legs::MIN_LEG_LENGTH
+            && self.length_min.is_none_or(|l| length >= l)
+            && self.length_max.is_none_or(|l| length <= l)
     }
 }
 
