@@ -1,12 +1,22 @@
 //! One pose → one row of the sweep's columns (DESIGN §6). The column names, their units and
 //! their types exist here once; the CLI and the Python module only write them.
 
+use std::ops::Range;
+
 use crate::analysis::Analysis;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
-use crate::grid::pose_from_coordinates;
-use crate::kernel::Kernel;
+use crate::grid::{Grid, pose_from_coordinates};
+use crate::kernel::{Chain, DefaultValues, Kernel};
 use crate::platform::Platform;
+use crate::pose::Pose;
+
+/// Length of the aligned blocks of pose ids inside which [`Evaluator::evaluate_ids`]
+/// warm-starts each pose from the one before (ids `b·WARM_BLOCK .. (b+1)·WARM_BLOCK`).
+///
+/// Callers that split a sweep into pieces (threads, windows, shards) do the least work
+/// when the pieces start on multiples of it; any split gives the same rows.
+pub const WARM_BLOCK: u64 = 64;
 
 /// A column of the sweep output.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -290,8 +300,101 @@ impl Evaluator {
         self.kernel.is_some()
     }
 
-    /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg).
+    /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg), evaluated on
+    /// its own (cold: no warm start, see [`Evaluator::evaluate_ids`]).
     pub fn evaluate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<Row> {
+        let (pose, row) = self.locate(pose_id, coordinates)?;
+        if !row.reachable {
+            return Ok(row);
+        }
+        let values = match &self.kernel {
+            Some(k) => kernel_row_values(&k.evaluate(&pose)?),
+            None => row_values(&self.platform.analyze(&pose, self.frame)?),
+        };
+        Ok(Row { values: Some(values), ..row })
+    }
+
+    /// Append the rows of the pose ids `ids` of `grid` to `out`, in id order.
+    ///
+    /// With the fast kernel, consecutive poses are warm-started: the extreme-eigenvalue
+    /// iterations of a pose start next to the previous pose's eigenvalues (used only where
+    /// provably below the spectrum, see [`crate::kernel_extremes_warm`]), which saves about
+    /// half of their steps. So that the rows depend on the pose id alone, never on how a
+    /// sweep is split, the chains run inside aligned blocks of [`WARM_BLOCK`] ids: the first
+    /// pose of a block starts cold, and a pose is warm-started from the previous id only if
+    /// that id is in the same block, on the same line of the grid (the previous value of
+    /// its fastest-varying axis, not the wrap to the next line), and was reachable and
+    /// evaluated without error. A range
+    /// that starts inside a block first evaluates (and discards) the block's earlier poses.
+    /// The rows can therefore differ from [`Evaluator::evaluate`]'s in the last bits (both
+    /// agree with the full analysis to ~1e-12), and are bit-identical for any split of an id
+    /// range into calls. Without the fast kernel this is [`Evaluator::evaluate`] per id.
+    ///
+    /// Errors as [`Evaluator::evaluate`]'s for an id of `ids` (then `out` is left as it
+    /// was), or if `ids` goes beyond the grid.
+    pub fn evaluate_ids(&self, grid: &Grid, ids: Range<u64>, out: &mut Vec<Row>) -> Result<()> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        if ids.end > grid.len() {
+            return Err(Error::invalid(
+                "pose ids",
+                format!("{}..{}", ids.start, ids.end),
+                format!("must lie in the grid's 0..{}", grid.len()),
+            ));
+        }
+        let before = out.len();
+        out.reserve((ids.end - ids.start) as usize);
+        let done = self.append_ids(grid, ids, out);
+        if done.is_err() {
+            out.truncate(before);
+        }
+        done
+    }
+
+    fn append_ids(&self, grid: &Grid, ids: Range<u64>, out: &mut Vec<Row>) -> Result<()> {
+        let Some(kernel) = &self.kernel else {
+            for id in ids {
+                out.push(self.evaluate(id, grid.coordinates(id))?);
+            }
+            return Ok(());
+        };
+        // ids along one line of the grid: the count of its fastest-varying axis
+        let line = grid.axes.iter().rev().find(|a| a.count > 1).map_or(u64::MAX, |a| a.count);
+        let mut chain = Chain::default();
+        for id in ids.start - ids.start % WARM_BLOCK..ids.end {
+            if id % WARM_BLOCK == 0 || id % line == 0 {
+                chain = Chain::default();
+            }
+            let wanted = id >= ids.start;
+            let located = self.locate(id, grid.coordinates(id));
+            let (pose, row) = match located {
+                Ok(v) => v,
+                Err(e) if wanted => return Err(e),
+                Err(_) => {
+                    chain = Chain::default();
+                    continue;
+                }
+            };
+            if !row.reachable {
+                chain = Chain::default();
+                if wanted {
+                    out.push(row);
+                }
+                continue;
+            }
+            // an error empties the chain
+            match kernel.evaluate_chained(&pose, &mut chain) {
+                Ok(v) if wanted => out.push(Row { values: Some(kernel_row_values(&v)), ..row }),
+                Err(e) if wanted => return Err(e),
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The pose, its leg lengths and reachability: a row without values.
+    fn locate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<(Pose, Row)> {
         for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
             if !v.is_finite() {
                 return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
@@ -305,29 +408,24 @@ impl Evaluator {
             leg_lengths[i] = l;
             reachable &= self.platform.legs.in_stroke(l);
         }
-        if !reachable {
-            return Ok(Row { pose_id, coordinates, leg_lengths, reachable: false, values: None });
-        }
-        let values = match &self.kernel {
-            Some(k) => {
-                let v = k.evaluate(&pose)?;
-                let hz = |mu2: f64| mu2.sqrt() / std::f64::consts::TAU;
-                RowValues {
-                    singular: v.singular,
-                    f_min_hz: hz(v.mu_squared_min),
-                    f_max_hz: hz(v.mu_squared_max),
-                    zeta_min: v.zeta_min,
-                    decay_min_per_s: v.decay_min_per_s,
-                    min_eig: Some(v.min_eig),
-                    margin: Some(v.margin),
-                    overdamped: v.margin > 0.0,
-                    xi_req_s: v.xi_req_s,
-                    modes: None,
-                }
-            }
-            None => row_values(&self.platform.analyze(&pose, self.frame)?),
-        };
-        Ok(Row { pose_id, coordinates, leg_lengths, reachable: true, values: Some(values) })
+        Ok((pose, Row { pose_id, coordinates, leg_lengths, reachable, values: None }))
+    }
+}
+
+/// The analysis columns from the fast kernel's values.
+fn kernel_row_values(v: &DefaultValues) -> RowValues {
+    let hz = |mu2: f64| mu2.sqrt() / std::f64::consts::TAU;
+    RowValues {
+        singular: v.singular,
+        f_min_hz: hz(v.mu_squared_min),
+        f_max_hz: hz(v.mu_squared_max),
+        zeta_min: v.zeta_min,
+        decay_min_per_s: v.decay_min_per_s,
+        min_eig: Some(v.min_eig),
+        margin: Some(v.margin),
+        overdamped: v.margin > 0.0,
+        xi_req_s: v.xi_req_s,
+        modes: None,
     }
 }
 

@@ -11,8 +11,74 @@
 //! poses of a symmetric platform) never slows the iteration; a near-double one takes a few
 //! more steps. If the iteration ever fails to settle, the caller falls back to a full
 //! solver (never observed; counted in tests).
+//!
+//! Warm start ([`kernel_extremes_warm`]): the sweep's consecutive poses have nearly equal
+//! spectra, so the iteration may start from a point near the previous pose's eigenvalue
+//! instead of the Gershgorin bound. Such a start is used only if the Sturm pivots there are
+//! all positive, i.e. it is provably below the least eigenvalue; otherwise the iteration
+//! falls back to the Gershgorin start. Since Laguerre's iteration from any point below the
+//! spectrum converges monotonically to the least root, a start changes the number of
+//! steps, never the root (to within round-off).
 
 use crate::math::Mat6;
+
+/// Counts of the extreme-eigenvalue iterations on this thread (debug builds only: with
+/// `debug_assertions` off nothing is counted and [`iteration_stats`] returns zeros).
+///
+/// A diagnostic for tests and profiling runs, not part of the results.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IterationStats {
+    /// Eigenvalues computed (three per kernel call, one per block of a split tridiagonal).
+    pub eigenvalues: u64,
+    /// Evaluations of the pivot recurrence, over all eigenvalues.
+    pub evaluations: u64,
+    /// Rounds of the interleaved iteration (each evaluates every unsettled lane once).
+    pub lockstep_rounds: u64,
+    /// Warm starts used (their pivots were all positive).
+    pub warm_accepted: u64,
+    /// Warm starts rejected (not provably below the spectrum: the Gershgorin start was used).
+    pub warm_rejected: u64,
+    /// Iterations that did not settle within their cap (the caller then used a full solver).
+    pub unsettled: u64,
+}
+
+#[cfg(debug_assertions)]
+thread_local! {
+    static STATS: std::cell::Cell<IterationStats> = const { std::cell::Cell::new(IterationStats {
+        eigenvalues: 0, evaluations: 0, lockstep_rounds: 0, warm_accepted: 0, warm_rejected: 0, unsettled: 0,
+    }) };
+}
+
+/// This thread's [`IterationStats`] since it started or since [`reset_iteration_stats`]
+/// (all zero unless built with `debug_assertions`).
+pub fn iteration_stats() -> IterationStats {
+    #[cfg(debug_assertions)]
+    {
+        STATS.with(std::cell::Cell::get)
+    }
+    #[cfg(not(debug_assertions))]
+    {
+        IterationStats::default()
+    }
+}
+
+/// Set this thread's [`IterationStats`] to zero.
+pub fn reset_iteration_stats() {
+    #[cfg(debug_assertions)]
+    STATS.with(|s| s.set(IterationStats::default()));
+}
+
+/// Add to this thread's counts (nothing without `debug_assertions`).
+#[inline]
+#[cfg_attr(not(debug_assertions), allow(unused_variables))]
+fn count(f: impl FnOnce(&mut IterationStats)) {
+    #[cfg(debug_assertions)]
+    STATS.with(|s| {
+        let mut v = s.get();
+        f(&mut v);
+        s.set(v);
+    });
+}
 
 const N: usize = 6;
 
@@ -156,6 +222,7 @@ impl Tridiagonal {
         let n = (hi - lo) as f64;
         let d = |k: usize| sign * self.d[k];
         let mut x = self.gershgorin_below(lo, hi, sign, scale);
+        count(|s| s.eigenvalues += 1);
         if hi - lo == 1 {
             return Some(d(lo));
         }
@@ -177,6 +244,7 @@ impl Tridiagonal {
                 None => return Some(safe), // at the root to within round-off
             }
         }
+        count(|s| s.unsettled += 1);
         None
     }
 
@@ -185,6 +253,7 @@ impl Tridiagonal {
     /// pivot is not positive (`x` is not below the spectrum).
     #[inline]
     fn laguerre_terms(&self, lo: usize, hi: usize, sign: f64, x: f64) -> Option<(f64, f64)> {
+        count(|s| s.evaluations += 1);
         let mut q = sign * self.d[lo] - x;
         if q <= 0.0 {
             return None;
@@ -251,17 +320,33 @@ enum Lane {
 /// The least eigenvalue of `signs[l]·tₗ` for `L` unsplit tridiagonals at once: the same
 /// iteration as [`Tridiagonal::extreme`], with the `L` pivot recurrences (independent
 /// chains of divisions) interleaved in one loop so that their latencies overlap.
-fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Option<[f64; L]> {
+///
+/// `starts[l]` is a warm start for lane `l` (a point believed to be just below the least
+/// eigenvalue of `signs[l]·tₗ`): used if it is finite, above the Gershgorin bound, and its
+/// Sturm pivots are all positive; otherwise the lane starts from the Gershgorin bound.
+fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L], starts: [f64; L]) -> Option<[f64; L]> {
     let n = N as f64;
     let scale: [f64; L] = std::array::from_fn(|l| ts[l].norm_bound());
+    let cold: [f64; L] = std::array::from_fn(|l| ts[l].gershgorin_below(0, N, signs[l], scale[l]));
+    let warm: [bool; L] = std::array::from_fn(|l| starts[l].is_finite() && starts[l] > cold[l]);
+    // a rejected warm start falls back on the Gershgorin start, as a passed pair step does
+    // on the plain step
     let mut lanes: [Lane; L] = std::array::from_fn(|l| {
-        let x = ts[l].gershgorin_below(0, N, signs[l], scale[l]);
-        Lane::Trying { cand: x, safe: None }
+        if warm[l] {
+            Lane::Trying { cand: starts[l], safe: Some(cold[l]) }
+        } else {
+            Lane::Trying { cand: cold[l], safe: None }
+        }
     });
-    for _ in 0..200 {
+    count(|s| s.eigenvalues += L as u64);
+    for round in 0..200 {
         if lanes.iter().all(|l| matches!(l, Lane::Done(_))) {
             break;
         }
+        count(|s| {
+            s.lockstep_rounds += 1;
+            s.evaluations += lanes.iter().filter(|l| matches!(l, Lane::Trying { .. })).count() as u64;
+        });
         // evaluate every lane's candidate, the recurrences interleaved
         let xs: [f64; L] = std::array::from_fn(|l| match lanes[l] {
             Lane::Trying { cand, .. } => cand,
@@ -291,9 +376,15 @@ fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Optio
         }
         for l in 0..L {
             let Lane::Trying { cand, safe } = lanes[l] else { continue };
+            count(|s| {
+                if round == 0 && warm[l] {
+                    if ok[l] { s.warm_accepted += 1 } else { s.warm_rejected += 1 }
+                }
+            });
             if !ok[l] {
                 lanes[l] = match safe {
-                    // the double-root step passed the root: take the plain step instead
+                    // the double-root step (or the warm start) passed the root: take the
+                    // plain step (or the Gershgorin start) instead
                     Some(s) => Lane::Trying { cand: s, safe: None },
                     // the plain step can only pass it by round-off: settled
                     None => Lane::Done(cand),
@@ -309,7 +400,10 @@ fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Optio
     }
     let mut out = [0.0; L];
     for l in 0..L {
-        let Lane::Done(v) = lanes[l] else { return None };
+        let Lane::Done(v) = lanes[l] else {
+            count(|s| s.unsettled += 1);
+            return None;
+        };
         out[l] = v;
     }
     Some(out)
@@ -319,10 +413,22 @@ fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L]) -> Optio
 /// what the sweep kernel needs, the three iterations interleaved. `None` if an iteration
 /// did not settle.
 pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
+    kernel_extremes_warm(a, m, [f64::NAN; 3])
+}
+
+/// [`kernel_extremes`] from warm starts `[below λ_min(a), above λ_max(a), below λ_min(m)]`,
+/// e.g. the previous pose's eigenvalues moved a little away from the spectrum.
+///
+/// A start is used only if it is provably outside the spectrum on its side (the Sturm
+/// pivots there are all positive); a start inside or beyond the spectrum, or one that is
+/// not finite, is harmless: that iteration starts from its Gershgorin bound, as in
+/// [`kernel_extremes`]. The results agree with [`kernel_extremes`]' to within round-off,
+/// not necessarily bit for bit. (A tridiagonal that splits into blocks ignores the starts.)
+pub fn kernel_extremes_warm(a: &Mat6, m: &Mat6, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
     let (ta, tm) = (tridiagonalize(a), tridiagonalize(m));
     let unsplit = |t: &Tridiagonal| t.e2[..N - 1].iter().all(|&e| e != 0.0);
     if unsplit(&ta) && unsplit(&tm) {
-        let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0])?;
+        let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0], [starts[0], -starts[1], starts[2]])?;
         Some((lo, -hi, mm))
     } else {
         Some((ta.extreme(1.0)?, -ta.extreme(-1.0)?, tm.extreme(1.0)?))
@@ -359,6 +465,53 @@ mod tests {
         assert!(ok(klo, rlo), "{what}: lockstep λ_min {klo} vs {rlo}");
         assert!(ok(khi, rhi), "{what}: lockstep λ_max {khi} vs {rhi}");
         assert!(ok(kmm, -rhi), "{what}: lockstep λ_min(−M) {kmm} vs {}", -rhi);
+        check_warm(m, what);
+    }
+
+    /// Warm starts of every kind (valid, at the root, on the wrong side, between roots, far
+    /// off, not finite) give the reference extremes: a bad start only costs steps.
+    fn check_warm(m: &Mat6, what: &str) {
+        let mut ev: Vec<f64> = SymmetricEigen::new(*m).eigenvalues.iter().copied().collect();
+        ev.sort_by(f64::total_cmp);
+        let (rlo, rhi) = (ev[0], ev[5]);
+        let norm = rlo.abs().max(rhi.abs());
+        let ok = |a: f64, b: f64| (a - b).abs() <= 1e-10 * b.abs().max(1e-4 * norm).max(f64::MIN_POSITIVE);
+        let tiny = 1e-12 * norm + f64::MIN_POSITIVE;
+        // candidate starts for the least eigenvalue of a spectrum `s` (ascending)
+        let starts = |s: &[f64]| {
+            let (lo, next, top) = (s[0], s[1], s[5]);
+            let wide = 1.0 + top.abs().max(lo.abs());
+            [
+                lo,                // exact
+                lo - tiny,         // just below
+                lo - 1e-6 * wide,  // a little below
+                lo + tiny,         // slightly above the root
+                lo + 1e-6 * wide,  // above
+                0.5 * (lo + next), // between the two least roots
+                0.5 * (lo + top),  // inside the spectrum
+                top + wide,        // far above
+                lo - 1e3 * wide,   // far below
+                lo - 1e300,        // absurdly far below
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::MAX,
+                -f64::MAX,
+            ]
+        };
+        let up: Vec<f64> = ev.clone();
+        let down: Vec<f64> = ev.iter().rev().map(|x| -x).collect();
+        let (s_lo, s_hi) = (starts(&up), starts(&down));
+        for (i, &x_lo) in s_lo.iter().enumerate() {
+            for (j, &x_hi) in s_hi.iter().enumerate() {
+                // `-m` as the second matrix: its least eigenvalue is −λ_max, its starts `s_hi`
+                let (lo, hi, mm) = kernel_extremes_warm(m, &(-m), [x_lo, -x_hi, x_hi])
+                    .unwrap_or_else(|| panic!("{what}: warm starts {i}/{j} did not settle"));
+                assert!(ok(lo, rlo), "{what}: warm start {i} ({x_lo}): λ_min {lo} vs {rlo}");
+                assert!(ok(hi, rhi), "{what}: warm start {j} ({}): λ_max {hi} vs {rhi}", -x_hi);
+                assert!(ok(mm, -rhi), "{what}: warm start {j} ({x_hi}): λ_min(−M) {mm} vs {}", -rhi);
+            }
+        }
     }
 
     #[test]
@@ -389,6 +542,30 @@ mod tests {
                 check(&((m + m.transpose()) * 0.5), &format!("spectrum {i}"));
             }
             check(&Mat6::from_diagonal(&nalgebra::Vector6::from_row_slice(s)), &format!("diagonal spectrum {i}"));
+        }
+    }
+
+    #[test]
+    fn warm_starts_are_counted_and_never_unsettle() {
+        let mut r = StdRng::seed_from_u64(10);
+        reset_iteration_stats();
+        for _ in 0..200 {
+            let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+            let m = a * a.transpose() + Mat6::identity();
+            let (lo, hi, mm) = kernel_extremes(&m, &(-m)).unwrap();
+            // the exact roots nudged outwards, then the roots themselves, then the wrong side
+            for d in [1e-9, 0.0, -1e-6] {
+                let s = [lo - d * lo.abs(), hi + d * hi.abs(), mm - d * mm.abs()];
+                assert!(kernel_extremes_warm(&m, &(-m), s).is_some());
+            }
+        }
+        let s = iteration_stats();
+        if cfg!(debug_assertions) {
+            assert_eq!(s.unsettled, 0, "{s:?}");
+            assert_eq!(s.eigenvalues, 200 * 4 * 3, "{s:?}");
+            assert!(s.warm_accepted >= 200 * 3 && s.warm_rejected >= 200 * 3, "{s:?}");
+        } else {
+            assert_eq!(s, IterationStats::default());
         }
     }
 

@@ -12,7 +12,7 @@
 //!   ratio `ξμ/2` is at `μ_min`.
 
 use crate::error::{Error, Result};
-use crate::extreme::kernel_extremes;
+use crate::extreme::kernel_extremes_warm;
 use crate::frame::FrameChoice;
 use crate::linalg::sym_eigen;
 use crate::math::{Mat6, Vec3};
@@ -42,6 +42,46 @@ pub struct DefaultValues {
     pub margin: f64,
     /// `2/μ_min`, `None` when singular.
     pub xi_req_s: Option<f64>,
+}
+
+/// The raw extremes `[λ_min(A), λ_max(A), λ_min(M)]` of the last poses of a warm-start
+/// chain (consecutive poses along a grid line): where the next pose's iterations start.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Chain {
+    /// The last three poses' values, newest first.
+    last: [Option<[f64; 3]>; 3],
+}
+
+/// Warm-start margins, measured on the default platform's grids (iteration counts and
+/// rejected starts): with three values the start is the quadratic extrapolation moved out
+/// by `QUADRATIC` times the second difference, with two the linear one moved out by
+/// `LINEAR` times the last step, with one the value moved out by `FIRST` relative; always
+/// at least `FLOOR` relative.
+const QUADRATIC: f64 = 0.3;
+const LINEAR: f64 = 1.5;
+const FIRST: f64 = 1e-2;
+const FLOOR: f64 = 1e-9;
+
+impl Chain {
+    /// Warm starts for [`kernel_extremes_warm`] (NaN, i.e. cold, on an empty chain).
+    fn starts(&self) -> [f64; 3] {
+        std::array::from_fn(|l| {
+            let outwards = if l == 1 { 1.0 } else { -1.0 };
+            let (guess, margin) = match self.last.map(|v| v.map(|v| v[l])) {
+                [Some(v1), Some(v2), Some(v3)] => {
+                    (3.0 * (v1 - v2) + v3, QUADRATIC * (v1 - 2.0 * v2 + v3).abs() + FLOOR * v1.abs())
+                }
+                [Some(v1), Some(v2), None] => (2.0 * v1 - v2, LINEAR * (v1 - v2).abs() + FLOOR * v1.abs()),
+                [Some(v1), None, _] => (v1, FIRST * v1.abs()),
+                _ => return f64::NAN,
+            };
+            guess + outwards * margin
+        })
+    }
+
+    fn push(&mut self, v: [f64; 3]) {
+        self.last = [Some(v), self.last[0], self.last[1]];
+    }
 }
 
 /// Precomputed per platform and frame.
@@ -83,6 +123,14 @@ impl Kernel {
 
     /// Default values at a reachable pose; `legs_ok` must have been checked by the caller.
     pub(crate) fn evaluate(&self, pose: &Pose) -> Result<DefaultValues> {
+        self.evaluate_chained(pose, &mut Chain::default())
+    }
+
+    /// [`Kernel::evaluate`] warm-started from the poses in `chain`, to which this pose is
+    /// then appended (on an error the chain is emptied).
+    pub(crate) fn evaluate_chained(&self, pose: &Pose, chain: &mut Chain) -> Result<DefaultValues> {
+        let mut next = std::mem::take(chain);
+        let starts = next.starts();
         let f = self.payload.com_frame(pose);
         let qt = f.rotation.inverse();
         // K in the com frame, lower triangle, from wrenches (b' × u; u), b' = b − c
@@ -120,13 +168,15 @@ impl Kernel {
                 * target.twist_to_base();
             m = y.transpose() * full(&m) * y;
         }
-        let (lo, hi, min_eig) = if let Some(v) = kernel_extremes(&a, &m) {
+        let (lo, hi, min_eig) = if let Some(v) = kernel_extremes_warm(&a, &m, starts) {
             v
         } else {
             let (va, _) = sym_eigen(&full(&a), "D^-1/2 K D^-1/2")?;
             let (vm, _) = sym_eigen(&full(&m), "ξ²K − 4N")?;
             (va[0], va[5], vm[0])
         };
+        next.push([lo, hi, min_eig]);
+        *chain = next;
         let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let singular = mu2_min * SINGULAR_RATIO_SQ <= mu2_max;
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());

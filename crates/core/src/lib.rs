@@ -45,9 +45,13 @@ pub use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, Platform
 pub use eigenstiffness::{Eigenstiffnesses, eigenstiffnesses};
 pub use error::{Error, Result};
 pub use evaluate::{
-    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, parse_columns, row_values,
+    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, WARM_BLOCK, parse_columns,
+    row_values,
 };
-pub use extreme::{extreme_eigenvalues, kernel_extremes, min_eigenvalue};
+pub use extreme::{
+    IterationStats, extreme_eigenvalues, iteration_stats, kernel_extremes, kernel_extremes_warm, min_eigenvalue,
+    reset_iteration_stats,
+};
 pub use frame::{Frame, FrameChoice};
 pub use grid::{AXES, Axis, Grid, Shard, pose_from_coordinates};
 pub use kernel::DefaultValues;
