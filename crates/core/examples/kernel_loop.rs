@@ -1,24 +1,65 @@
 //! Runs the default-column kernel over a grid: a fixed workload for profilers
-//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|full]`.
-use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform};
+//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|full]`:
+//! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
+//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate`, `full` the
+//! full analysis. Prints the poses per second, and in builds with debug assertions the
+//! extreme-eigenvalue iteration counts.
+use std::time::Instant;
+
+use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, WARM_BLOCK, iteration_stats};
 
 fn main() -> Result<(), stewart_vib::Error> {
     let mut args = std::env::args().skip(1);
     let spec = args.next().unwrap_or_else(|| "x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:25".into());
-    let fast = args.next().as_deref() != Some("full");
+    let mode = args.next().unwrap_or_else(|| "fast".into());
     let p = Platform::default_platform();
     let g = Grid::parse(&spec, &p.home)?;
-    let ev = if fast {
-        Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS)
-    } else {
-        Evaluator::new(p, FrameChoice::Com)
+    let ev = match mode.as_str() {
+        "fast" | "cold" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
+        "full" => Evaluator::new(p, FrameChoice::Com),
+        other => {
+            return Err(stewart_vib::Error::invalid("mode", format!("{other:?}"), "must be fast, cold or full"));
+        }
     };
     let mut acc = 0.0;
-    for id in 0..g.len() {
-        if let Some(v) = ev.evaluate(id, g.coordinates(id))?.values {
+    let mut add = |row: &stewart_vib::Row| {
+        if let Some(v) = &row.values {
             acc += v.f_min_hz + v.min_eig.unwrap_or(0.0);
         }
+    };
+    let t = Instant::now();
+    if mode == "cold" {
+        for id in 0..g.len() {
+            add(&ev.evaluate(id, g.coordinates(id))?);
+        }
+    } else {
+        // in windows, as a sweep would: a bounded buffer, aligned on the warm-start blocks
+        let mut rows = Vec::new();
+        let window = 64 * WARM_BLOCK;
+        let mut lo = 0;
+        while lo < g.len() {
+            let hi = g.len().min(lo + window);
+            rows.clear();
+            ev.evaluate_ids(&g, lo..hi, &mut rows)?;
+            rows.iter().for_each(&mut add);
+            lo = hi;
+        }
     }
-    println!("{} poses, checksum {acc}", g.len());
+    let secs = t.elapsed().as_secs_f64();
+    println!("{} poses ({mode}), checksum {acc}, {secs:.3} s, {:.0} poses/s", g.len(), g.len() as f64 / secs);
+    let s = iteration_stats();
+    if s.eigenvalues > 0 {
+        let per = |n: u64| n as f64 / s.eigenvalues as f64;
+        println!(
+            "{} eigenvalues: {:.2} pivot evaluations each, {:.2} lockstep rounds per kernel call, warm starts {} \
+             accepted / {} rejected, {} unsettled",
+            s.eigenvalues,
+            per(s.evaluations),
+            3.0 * per(s.lockstep_rounds),
+            s.warm_accepted,
+            s.warm_rejected,
+            s.unsettled
+        );
+    }
     Ok(())
 }
