@@ -1,6 +1,6 @@
-//! The per-pose kernel for the default columns: the fast kernel against the full analysis
-//! (the baseline, measured in the same run), and the extreme-eigenvalue routine against
-//! nalgebra's full symmetric solver.
+//! The per-pose kernel for the default columns: the fast kernel (pose by pose, and along
+//! the grid with warm starts) against the full analysis (the baseline, measured in the same
+//! run), and the extreme-eigenvalue routine against nalgebra's full symmetric solver.
 
 use std::hint::black_box;
 
@@ -29,6 +29,15 @@ fn per_pose(c: &mut Criterion) {
             });
         });
     }
+    let warm = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
+    let mut rows = Vec::with_capacity(coords.len());
+    group.bench_function("fast kernel, com frame, warm-started (evaluate_ids)", |b| {
+        b.iter(|| {
+            rows.clear();
+            warm.evaluate_ids(&g, 0..g.len(), &mut rows).unwrap();
+            black_box(&rows);
+        });
+    });
     group.finish();
 
     let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
