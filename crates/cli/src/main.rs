@@ -26,7 +26,6 @@ use stewart_vib::{Evaluator, Grid, Platform, Shard};
 
 use crate::cli::{Cli, Command, Format, InitArgs, InspectArgs, SweepArgs};
 use crate::output::TempOutput;
-use crate::writer::{CsvRows, ParquetRows, RowWriter};
 
 /// Bad input from the user (exit status 2). The message names the argument and the value.
 #[derive(Debug)]
@@ -187,11 +186,9 @@ fn sweep(args: &SweepArgs) -> Result<()> {
         let (t, w) = TempOutput::create(&out)?;
         (Some(t), Box::new(w))
     };
-    let writer: Box<dyn RowWriter> = match format {
-        Format::Parquet => {
-            Box::new(ParquetRows::new(sink, &args.columns.0, metadata(&platform, &grid, args, shard, &ids))?)
-        }
-        Format::Csv => Box::new(CsvRows::new(sink, &args.columns.0)?),
+    let writer = match format {
+        Format::Parquet => writer::parquet(sink, &args.columns.0, metadata(&platform, &grid, args, shard, &ids))?,
+        Format::Csv => writer::csv(sink, &args.columns.0)?,
     };
 
     let stop = install_ctrlc(temp.as_ref().map(|t| t.path().to_path_buf()));

@@ -1,61 +1,205 @@
-//! One writer per output format behind [`RowWriter`]: Parquet (arrow-rs, zstd, no
-//! dictionary on float columns, footer metadata) and CSV (header row, shortest round-trip
-//! floats, empty cells for nulls). Both take the sweep's rows one window at a time.
+//! One writer per output format, in two halves: an [`Encoder`] that turns a window of rows
+//! into bytes on the sweep's worker threads (rayon, in parallel: Parquet column by column,
+//! CSV in blocks of rows), and a [`Sink`] on its own thread that only appends those bytes
+//! to the output. Parquet: arrow-rs, zstd, no dictionaries, statistics per column chunk,
+//! footer metadata; CSV: header row, shortest round-trip floats, empty cells for nulls.
+//! The encoding of a window depends only on its rows, so the output is the same for any
+//! thread count.
 
 use std::io::Write;
 use std::sync::Arc;
 
 use anyhow::{Context, Result};
-use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, UInt64Array};
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use arrow_array::{ArrayRef, BooleanArray, Float64Array, UInt64Array};
+use arrow_buffer::NullBuffer;
+use arrow_schema::{DataType, Field, FieldRef, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, ZstdLevel};
+use parquet::arrow::arrow_writer::{ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves};
+use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::ColumnPath;
-use stewart_vib::{Column, ColumnType, Row, Value};
+use rayon::prelude::*;
+use stewart_vib::{Column, ColumnType, Row, RowValues, Value};
 
 /// Rows per Parquet row group at most (row groups are also capped in bytes).
 const ROW_GROUP_ROWS: usize = 1 << 19;
-/// Estimated encoded bytes per Parquet row group at most: bounds the writer's buffer.
+/// Encoded bytes per Parquet row group at most (checked after each window): bounds the
+/// memory the column writers hold before a row group goes to the file.
 const ROW_GROUP_BYTES: usize = 32 << 20;
 /// zstd level 1: measured 1.3x the speed of level 3 on sweep output for a few percent of size.
 const ZSTD_LEVEL: i32 = 1;
+/// CSV rows formatted per task.
+const CSV_BLOCK: usize = 2048;
 
-/// A sink for the sweep's rows, in pose-id order.
-pub(crate) trait RowWriter: Send {
-    /// Append a window of rows.
-    fn write_window(&mut self, rows: &[Row]) -> Result<()>;
-    /// Flush everything and close the format (footer); the data is complete after this.
+/// A writer: its encoder half and its sink half.
+pub(crate) type Writer = (Box<dyn Encoder>, Box<dyn Sink>);
+
+/// What an [`Encoder`] hands to its [`Sink`].
+pub(crate) enum Encoded {
+    /// Bytes to append as they are (CSV).
+    Bytes(Vec<Vec<u8>>),
+    /// A finished Parquet row group: one chunk per column, in schema order.
+    RowGroup(Vec<ArrowColumnChunk>),
+}
+
+/// Encodes windows of rows, in pose-id order; runs in the sweep's thread pool.
+pub(crate) trait Encoder: Send {
+    /// Encode a window; returns what is ready for the file (possibly nothing yet).
+    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>>;
+    /// Encode what is still buffered after the last window.
+    fn flush(&mut self) -> Result<Vec<Encoded>>;
+}
+
+/// Appends encoded output to the file; runs on the writer thread.
+pub(crate) trait Sink: Send {
+    /// Append.
+    fn write(&mut self, e: Encoded) -> Result<()>;
+    /// Close the format (footer) and flush; the data is complete after this.
     fn finish(self: Box<Self>) -> Result<()>;
 }
 
-/// Parquet writer.
-pub(crate) struct ParquetRows<W: Write + Send> {
-    columns: Vec<Column>,
-    schema: SchemaRef,
-    writer: ArrowWriter<W>,
+/// The Parquet writer's properties: zstd, no dictionaries, chunk statistics, `metadata`.
+fn parquet_properties(columns: &[Column], metadata: Vec<(String, String)>) -> Result<WriterProperties> {
+    let mut props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL)?))
+        .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+        .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
+        .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
+    // no dictionary anywhere: floats and pose ids are (nearly) all distinct, booleans are
+    // bit-packed anyway; statistics per column chunk (row group), enough for readers to
+    // skip row groups, at a fraction of the cost of per-page statistics (measured)
+    props = props.set_dictionary_enabled(false).set_statistics_enabled(EnabledStatistics::Chunk);
+    for c in columns {
+        let path = ColumnPath::from(c.name());
+        props = props.set_column_dictionary_enabled(path.clone(), false);
+        // computed floats have full-precision mantissas, noise to zstd's matcher (plain:
+        // 1.07-1.21x); split into byte streams, their signs, exponents and leading
+        // mantissa bytes compress: measured 21 % smaller files and less time in zstd.
+        // Grid coordinates repeat whole values and compress best as they are.
+        if c.column_type() == ColumnType::Float64 && !matches!(c, Column::Coord(_)) {
+            props = props.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT);
+        }
+    }
+    Ok(props.build())
 }
 
-impl<W: Write + Send> ParquetRows<W> {
-    /// A writer of `columns` with the footer key-value `metadata`.
-    pub(crate) fn new(out: W, columns: &[Column], metadata: Vec<(String, String)>) -> Result<Self> {
-        let schema = Arc::new(arrow_schema(columns));
-        let mut props = WriterProperties::builder()
-            .set_compression(Compression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL)?))
-            .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
-            .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
-            .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
-        // no dictionary anywhere: floats and pose ids are (nearly) all distinct, booleans are
-        // bit-packed anyway; statistics per column chunk (row group), enough for readers
-        // to skip row groups, at a fraction of the cost of per-page statistics (measured)
-        props = props.set_dictionary_enabled(false).set_statistics_enabled(EnabledStatistics::Chunk);
-        for c in columns {
-            props = props.set_column_dictionary_enabled(ColumnPath::from(c.name()), false);
+/// A Parquet writer of `columns` to `out` with the footer key-value `metadata`.
+pub(crate) fn parquet<W: Write + Send + 'static>(
+    out: W,
+    columns: &[Column],
+    metadata: Vec<(String, String)>,
+) -> Result<Writer> {
+    parquet_grouped(out, columns, metadata, ROW_GROUP_ROWS)
+}
+
+/// [`parquet`] with row groups of at most `group_rows` rows.
+fn parquet_grouped<W: Write + Send + 'static>(
+    out: W,
+    columns: &[Column],
+    metadata: Vec<(String, String)>,
+    group_rows: usize,
+) -> Result<Writer> {
+    let schema = Arc::new(arrow_schema(columns));
+    let props = parquet_properties(columns, metadata)?;
+    // ArrowWriter adds the Arrow schema to the footer; its halves encode in parallel
+    let (file, factory) = ArrowWriter::try_new(out, schema.clone(), Some(props))
+        .and_then(ArrowWriter::into_serialized_writer)
+        .context("could not start the Parquet file")?;
+    let encoder = ParquetEncoder { columns: columns.to_vec(), schema, factory, group: None, groups: 0, group_rows };
+    Ok((Box::new(encoder), Box::new(ParquetSink { file })))
+}
+
+/// The open row group of a [`ParquetEncoder`].
+struct OpenGroup {
+    writers: Vec<ArrowColumnWriter>,
+    rows: usize,
+}
+
+/// Encodes Parquet column chunks, every column of a window in parallel.
+struct ParquetEncoder {
+    columns: Vec<Column>,
+    schema: SchemaRef,
+    factory: ArrowRowGroupWriterFactory,
+    group: Option<OpenGroup>,
+    groups: usize,
+    /// Rows per row group at most ([`ROW_GROUP_ROWS`]; smaller in tests).
+    group_rows: usize,
+}
+
+impl ParquetEncoder {
+    /// Close the open row group (its column chunks, in parallel).
+    fn close_group(&mut self) -> Result<Option<Encoded>> {
+        let Some(group) = self.group.take() else { return Ok(None) };
+        let chunks = group
+            .writers
+            .into_par_iter()
+            .map(ArrowColumnWriter::close)
+            .collect::<parquet::errors::Result<Vec<_>>>()
+            .context("could not close a Parquet row group")?;
+        Ok(Some(Encoded::RowGroup(chunks)))
+    }
+}
+
+impl Encoder for ParquetEncoder {
+    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>> {
+        let mut out = Vec::new();
+        let mut rest = rows;
+        while !rest.is_empty() {
+            if self.group.is_none() {
+                let writers = self.factory.create_column_writers(self.groups).context("could not start a row group")?;
+                self.groups += 1;
+                self.group = Some(OpenGroup { writers, rows: 0 });
+            }
+            let Some(group) = self.group.as_mut() else { unreachable!("opened above") };
+            let (part, tail) = rest.split_at(rest.len().min(self.group_rows - group.rows));
+            rest = tail;
+            let fields: &[FieldRef] = self.schema.fields();
+            group
+                .writers
+                .par_iter_mut()
+                .zip(self.columns.par_iter().zip(fields.par_iter()))
+                .try_for_each(|(w, (&c, f))| -> parquet::errors::Result<()> {
+                    for leaf in compute_leaves(f, &column_array(c, part))? {
+                        w.write(&leaf)?;
+                    }
+                    Ok(())
+                })
+                .context("could not encode Parquet rows")?;
+            group.rows += part.len();
+            let bytes: usize = group.writers.iter().map(ArrowColumnWriter::get_estimated_total_bytes).sum();
+            if group.rows == self.group_rows || bytes >= ROW_GROUP_BYTES {
+                out.extend(self.close_group()?);
+            }
         }
-        let writer = ArrowWriter::try_new(out, schema.clone(), Some(props.build()))
-            .context("could not start the Parquet file")?;
-        Ok(ParquetRows { columns: columns.to_vec(), schema, writer })
+        Ok(out)
+    }
+
+    fn flush(&mut self) -> Result<Vec<Encoded>> {
+        Ok(self.close_group()?.into_iter().collect())
+    }
+}
+
+/// Appends finished row groups to the Parquet file.
+struct ParquetSink<W: Write + Send> {
+    file: SerializedFileWriter<W>,
+}
+
+impl<W: Write + Send> Sink for ParquetSink<W> {
+    fn write(&mut self, e: Encoded) -> Result<()> {
+        let Encoded::RowGroup(chunks) = e else { anyhow::bail!("a Parquet file takes row groups") };
+        let mut group = self.file.next_row_group().context("could not start a Parquet row group")?;
+        for chunk in chunks {
+            chunk.append_to_row_group(&mut group).context("could not write Parquet rows")?;
+        }
+        group.close().context("could not close a Parquet row group")?;
+        Ok(())
+    }
+
+    fn finish(self: Box<Self>) -> Result<()> {
+        let mut out = self.file.into_inner().context("could not finish the Parquet file")?;
+        out.flush().context("could not flush the Parquet file")
     }
 }
 
@@ -76,70 +220,123 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
     )
 }
 
-/// One Arrow array per column of `rows`.
-pub(crate) fn record_batch(schema: &SchemaRef, columns: &[Column], rows: &[Row]) -> Result<RecordBatch> {
-    let arrays: Vec<ArrayRef> = columns
-        .iter()
-        .map(|&c| -> ArrayRef {
-            match c.column_type() {
-                ColumnType::UInt64 => Arc::new(rows.iter().map(|r| as_u64(r.value(c))).collect::<UInt64Array>()),
-                ColumnType::Float64 => Arc::new(rows.iter().map(|r| as_f64(r.value(c))).collect::<Float64Array>()),
-                ColumnType::Boolean => Arc::new(rows.iter().map(|r| as_bool(r.value(c))).collect::<BooleanArray>()),
-            }
-        })
-        .collect();
-    RecordBatch::try_new(schema.clone(), arrays).context("could not build an Arrow record batch")
-}
-
-fn as_u64(v: Value) -> Option<u64> {
-    match v {
-        Value::UInt64(x) => Some(x),
-        _ => None,
-    }
-}
-
-fn as_f64(v: Value) -> Option<f64> {
-    match v {
-        Value::Float64(x) => x,
-        _ => None,
-    }
-}
-
-fn as_bool(v: Value) -> Option<bool> {
-    match v {
-        Value::Boolean(x) => x,
-        _ => None,
-    }
-}
-
-impl<W: Write + Send> RowWriter for ParquetRows<W> {
-    fn write_window(&mut self, rows: &[Row]) -> Result<()> {
-        if rows.is_empty() {
-            return Ok(());
+/// The Arrow array of column `c` of `rows`: one typed loop per column (no per-cell
+/// dispatch on the column), and no validity buffer when nothing is null (the common case:
+/// every pose reachable).
+pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
+    match c {
+        Column::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
+        Column::Coord(i) => {
+            Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates[usize::from(i)])))
         }
-        let batch = record_batch(&self.schema, &self.columns, rows)?;
-        self.writer.write(&batch).context("could not write Parquet rows")
-    }
-
-    fn finish(self: Box<Self>) -> Result<()> {
-        let mut out = self.writer.into_inner().context("could not finish the Parquet file")?;
-        out.flush().context("could not flush the Parquet file")
+        Column::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[usize::from(i)]))),
+        Column::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
+        Column::Singular => booleans(rows, |r| analysis(r).map(|v| v.singular)),
+        Column::Overdamped => booleans(rows, |r| analysis(r).map(|v| v.overdamped)),
+        Column::FMin => floats(rows, |r| analysis(r).map(|v| v.f_min_hz)),
+        Column::FMax => floats(rows, |r| analysis(r).map(|v| v.f_max_hz)),
+        Column::ZetaMin => floats(rows, |r| analysis(r).map(|v| v.zeta_min)),
+        Column::DecayMin => floats(rows, |r| analysis(r).map(|v| v.decay_min_per_s)),
+        Column::MinEig => floats(rows, |r| analysis(r).and_then(|v| v.min_eig)),
+        Column::Margin => floats(rows, |r| analysis(r).and_then(|v| v.margin)),
+        Column::XiReq => floats(rows, |r| analysis(r).and_then(|v| v.xi_req_s)),
+        Column::Freq(i) => {
+            floats(rows, |r| analysis(r).and_then(|v| Some(v.modes.as_ref()?.frequencies_hz[usize::from(i)])))
+        }
+        Column::Zeta(i) => {
+            floats(rows, |r| analysis(r).and_then(|v| Some(v.modes.as_ref()?.damping_ratios[usize::from(i)])))
+        }
+        Column::HarmonicPitch(i) => {
+            floats(rows, |r| analysis(r).and_then(|v| Some(v.modes.as_ref()?.pitches_m[usize::from(i)])))
+        }
     }
 }
 
-/// CSV writer.
-pub(crate) struct CsvRows<W: Write + Send> {
+/// The analysis of a row.
+fn analysis(r: &Row) -> Option<&RowValues> {
+    r.values.as_ref()
+}
+
+/// A nullable float column.
+fn floats(rows: &[Row], get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
+    let values: Vec<f64> = rows.iter().map(|r| get(r).unwrap_or(0.0)).collect();
+    Arc::new(Float64Array::new(values.into(), validity(rows, |r| get(r).is_some())))
+}
+
+/// A nullable boolean column.
+fn booleans(rows: &[Row], get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
+    let values = rows.iter().map(|r| get(r).unwrap_or(false)).collect();
+    Arc::new(BooleanArray::new(values, validity(rows, |r| get(r).is_some())))
+}
+
+/// The validity buffer of a column, `None` when every value is there.
+fn validity(rows: &[Row], valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
+    (!rows.iter().all(&valid)).then(|| rows.iter().map(valid).collect())
+}
+
+/// A CSV writer of `columns` to `out`; writes the header row at once.
+pub(crate) fn csv<W: Write + Send + 'static>(mut out: W, columns: &[Column]) -> Result<Writer> {
+    let header: Vec<String> = columns.iter().map(Column::name).collect();
+    writeln!(out, "{}", header.join(",")).context("could not write the CSV header")?;
+    Ok((Box::new(CsvEncoder { columns: columns.to_vec() }), Box::new(CsvSink { out })))
+}
+
+/// Formats CSV lines, blocks of rows in parallel.
+struct CsvEncoder {
     columns: Vec<Column>,
-    out: W,
-    line: String,
 }
 
-impl<W: Write + Send> CsvRows<W> {
-    /// A writer of `columns`; writes the header row at once.
-    pub(crate) fn new(mut out: W, columns: &[Column]) -> Result<Self> {
-        let header: Vec<String> = columns.iter().map(Column::name).collect();
-        writeln!(out, "{}", header.join(",")).context("could not write the CSV header")?;
-        Ok(CsvRows { columns: columns.to_vec(), out, line: String::with_capacity(512) })
+impl CsvEncoder {
+    fn format(&self, rows: &[Row]) -> Vec<u8> {
+        use std::fmt::Write as _;
+        let mut s = String::with_capacity(rows.len() * 24 * self.columns.len());
+        for r in rows {
+            for (i, &c) in self.columns.iter().enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                match r.value(c) {
+                    Value::UInt64(x) => {
+                        let _ = write!(s, "{x}");
+                    }
+                    Value::Float64(Some(x)) => fmt_f64(x, &mut s),
+                    Value::Boolean(Some(b)) => s.push_str(if b { "true" } else { "false" }),
+                    Value::Float64(None) | Value::Boolean(None) => {}
+                }
+            }
+            s.push('\n');
+        }
+        s.into_bytes()
+    }
+}
+
+impl Encoder for CsvEncoder {
+    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>> {
+        let this = &*self;
+        Ok(vec![Encoded::Bytes(rows.par_chunks(CSV_BLOCK).map(|b| this.format(b)).collect())])
+    }
+
+    fn flush(&mut self) -> Result<Vec<Encoded>> {
+        Ok(Vec::new())
+    }
+}
+
+/// Appends CSV lines.
+struct CsvSink<W: Write + Send> {
+    out: W,
+}
+
+impl<W: Write + Send> Sink for CsvSink<W> {
+    fn write(&mut self, e: Encoded) -> Result<()> {
+        let Encoded::Bytes(blocks) = e else { anyhow::bail!("a CSV file takes bytes") };
+        for b in blocks {
+            self.out.write_all(&b).context("could not write CSV rows")?;
+        }
+        Ok(())
+    }
+
+    fn finish(mut self: Box<Self>) -> Result<()> {
+        self.out.flush().context("could not flush the CSV output")
     }
 }
 
@@ -155,35 +352,6 @@ pub(crate) fn fmt_f64(x: f64, s: &mut String) {
     }
 }
 
-impl<W: Write + Send> RowWriter for CsvRows<W> {
-    fn write_window(&mut self, rows: &[Row]) -> Result<()> {
-        use std::fmt::Write as _;
-        for r in rows {
-            self.line.clear();
-            for (i, &c) in self.columns.iter().enumerate() {
-                if i > 0 {
-                    self.line.push(',');
-                }
-                match r.value(c) {
-                    Value::UInt64(x) => {
-                        let _ = write!(self.line, "{x}");
-                    }
-                    Value::Float64(Some(x)) => fmt_f64(x, &mut self.line),
-                    Value::Boolean(Some(b)) => self.line.push_str(if b { "true" } else { "false" }),
-                    Value::Float64(None) | Value::Boolean(None) => {}
-                }
-            }
-            self.line.push('\n');
-            self.out.write_all(self.line.as_bytes()).context("could not write CSV rows")?;
-        }
-        Ok(())
-    }
-
-    fn finish(mut self: Box<Self>) -> Result<()> {
-        self.out.flush().context("could not flush the CSV output")
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,6 +363,121 @@ mod tests {
             e.evaluate(0, [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]).unwrap(),
             e.evaluate(1, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]).unwrap(),
         ]
+    }
+
+    /// A shared in-memory output.
+    #[derive(Clone, Default)]
+    struct Shared(Arc<std::sync::Mutex<Vec<u8>>>);
+
+    impl Write for Shared {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    /// Everything a writer makes of `rows`, given as windows of 1, 2, 3, … rows.
+    fn encode_all(make: impl FnOnce(Shared) -> Result<Writer>, rows: &[Row]) -> Vec<u8> {
+        let buf = Shared::default();
+        let (mut enc, mut sink) = make(buf.clone()).unwrap();
+        let mut rest = rows;
+        let mut n = 1;
+        while !rest.is_empty() {
+            let (w, tail) = rest.split_at(n.min(rest.len()));
+            for e in enc.encode(w).unwrap() {
+                sink.write(e).unwrap();
+            }
+            rest = tail;
+            n += 1;
+        }
+        for e in enc.flush().unwrap() {
+            sink.write(e).unwrap();
+        }
+        sink.finish().unwrap();
+        buf.0.lock().unwrap().clone()
+    }
+
+    /// Rows of every kind: reachable and not, modes included.
+    fn many_rows() -> Vec<Row> {
+        let p = stewart_vib::Platform::default_platform();
+        let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.3:0.3:5,yaw=-40:40:3", &p.home).unwrap();
+        let e = stewart_vib::Evaluator::new(p, stewart_vib::FrameChoice::Com);
+        (0..grid.len()).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect()
+    }
+
+    #[test]
+    fn parquet_reads_back_cell_for_cell_over_row_groups() {
+        use arrow_array::{Array, cast::AsArray, types};
+        use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+        let rows = many_rows();
+        assert!(rows.iter().any(|r| r.reachable) && rows.iter().any(|r| !r.reachable));
+        let cols = Column::all();
+        let md = vec![("stewart_vib.test".to_owned(), "yes".to_owned())];
+        let bytes = encode_all(|out| parquet_grouped(out, &cols, md, 16), &rows);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.parquet");
+        std::fs::write(&path, &bytes).unwrap();
+        let builder = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap()).unwrap();
+        let meta = builder.metadata().clone();
+        // 105 rows in groups of at most 16 rows, the windows (1, 2, 3, ... rows) notwithstanding
+        let sizes: Vec<i64> =
+            meta.row_groups().iter().map(parquet::file::metadata::RowGroupMetaData::num_rows).collect();
+        assert_eq!(sizes, [16, 16, 16, 16, 16, 16, 9]);
+        let kv = meta.file_metadata().key_value_metadata().unwrap();
+        assert!(kv.iter().any(|k| k.key == "stewart_vib.test" && k.value.as_deref() == Some("yes")));
+        // computed floats byte-stream split, coordinates plain
+        let enc = |name: &str| {
+            let i = cols.iter().position(|c| c.name() == name).unwrap();
+            meta.row_group(0).column(i).encodings().collect::<Vec<_>>()
+        };
+        assert!(enc("f_min_hz").contains(&Encoding::BYTE_STREAM_SPLIT), "{:?}", enc("f_min_hz"));
+        assert!(!enc("x_m").contains(&Encoding::BYTE_STREAM_SPLIT), "{:?}", enc("x_m"));
+        let mut seen = 0;
+        for batch in builder.build().unwrap() {
+            let batch = batch.unwrap();
+            for (j, &c) in cols.iter().enumerate() {
+                let a = batch.column(j);
+                for k in 0..batch.num_rows() {
+                    let got = match c.column_type() {
+                        ColumnType::UInt64 => Value::UInt64(a.as_primitive::<types::UInt64Type>().value(k)),
+                        ColumnType::Float64 => {
+                            Value::Float64(a.is_valid(k).then(|| a.as_primitive::<types::Float64Type>().value(k)))
+                        }
+                        ColumnType::Boolean => Value::Boolean(a.is_valid(k).then(|| a.as_boolean().value(k))),
+                    };
+                    let want = rows[seen + k].value(c);
+                    let same = match (got, want) {
+                        (Value::Float64(Some(x)), Value::Float64(Some(y))) => x.to_bits() == y.to_bits(),
+                        _ => got == want,
+                    };
+                    assert!(same, "row {} column {}: {got:?} vs {want:?}", seen + k, c.name());
+                }
+            }
+            seen += batch.num_rows();
+        }
+        assert_eq!(seen, rows.len());
+    }
+
+    #[test]
+    fn output_does_not_depend_on_the_windows() {
+        let rows = many_rows();
+        let cols = Column::all();
+        let once = |make: &dyn Fn(Shared) -> Result<Writer>| {
+            let buf = Shared::default();
+            let (mut enc, mut sink) = make(buf.clone()).unwrap();
+            for e in enc.encode(&rows).unwrap().into_iter().chain(enc.flush().unwrap()) {
+                sink.write(e).unwrap();
+            }
+            sink.finish().unwrap();
+            buf.0.lock().unwrap().clone()
+        };
+        let pq = |out: Shared| parquet_grouped(out, &cols, Vec::new(), 16);
+        assert_eq!(once(&pq), encode_all(pq, &rows));
+        let cs = |out: Shared| csv(out, &cols);
+        assert_eq!(once(&cs), encode_all(cs, &rows));
     }
 
     #[test]
@@ -220,11 +503,7 @@ mod tests {
         let rows = rows();
         assert!(rows[0].reachable && !rows[1].reachable);
         let cols = stewart_vib::DEFAULT_COLUMNS;
-        let mut buf = Vec::new();
-        let mut w = Box::new(CsvRows::new(&mut buf, &cols).unwrap());
-        w.write_window(&rows).unwrap();
-        w.finish().unwrap();
-        let text = String::from_utf8(buf).unwrap();
+        let text = String::from_utf8(encode_all(|out| csv(out, &cols), &rows)).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         assert!(lines[0].starts_with("pose_id,x_m,y_m,z_m,roll_deg"));
