@@ -290,6 +290,7 @@ impl CsvEncoder {
     fn format(&self, rows: &[Row]) -> Vec<u8> {
         use std::fmt::Write as _;
         let mut s = String::with_capacity(rows.len() * 24 * self.columns.len());
+        let mut buf = zmij::Buffer::new();
         for r in rows {
             for (i, &c) in self.columns.iter().enumerate() {
                 if i > 0 {
@@ -299,7 +300,7 @@ impl CsvEncoder {
                     Value::UInt64(x) => {
                         let _ = write!(s, "{x}");
                     }
-                    Value::Float64(Some(x)) => fmt_f64(x, &mut s),
+                    Value::Float64(Some(x)) => fmt_f64(x, &mut s, &mut buf),
                     Value::Boolean(Some(b)) => s.push_str(if b { "true" } else { "false" }),
                     Value::Float64(None) | Value::Boolean(None) => {}
                 }
@@ -340,15 +341,22 @@ impl<W: Write + Send> Sink for CsvSink<W> {
     }
 }
 
-/// A float as the shortest decimal string that parses back to the same `f64`: plain
-/// notation for magnitudes in `[1e-5, 1e16)`, scientific (`1.5e-7`) outside, `inf`/`-inf`.
-pub(crate) fn fmt_f64(x: f64, s: &mut String) {
-    use std::fmt::Write as _;
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
-        let _ = write!(s, "{x}");
+/// A float as the shortest decimal string that parses back to the same `f64` (zmij, the
+/// Schubfach-based printer serde_json uses; ~10x the speed of `{:e}` from std): plain
+/// notation for magnitudes in `[1e-5, 1e16)`, always with a decimal point (`2.0`, so that a
+/// column of whole numbers still reads as floats), scientific outside (`1.5e-7`,
+/// `6.02e+23`), `inf`/`-inf`. (No NaN reaches a cell: nulls are empty cells.)
+pub(crate) fn fmt_f64(x: f64, s: &mut String, buf: &mut zmij::Buffer) {
+    if x.is_finite() {
+        s.push_str(buf.format_finite(x));
     } else {
-        let _ = write!(s, "{x:e}");
+        s.push_str(if x > 0.0 {
+            "inf"
+        } else if x < 0.0 {
+            "-inf"
+        } else {
+            "NaN"
+        });
     }
 }
 
@@ -482,20 +490,50 @@ mod tests {
 
     #[test]
     fn floats_round_trip_and_stay_short() {
-        for x in [0.0, -0.0, 1.0, 0.1, 83.12345678901234, 1e-7, 1.5e-300, 6.02e23, 1e16, 9.999e15, -2.5e-5, 1e-5] {
+        let mut buf = zmij::Buffer::new();
+        let fmt = |x: f64, buf: &mut zmij::Buffer| {
             let mut s = String::new();
-            fmt_f64(x, &mut s);
-            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x} -> {s}");
+            fmt_f64(x, &mut s, buf);
+            s
+        };
+        for (x, want) in [
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (2.0, "2.0"),
+            (0.1, "0.1"),
+            (83.12345678901234, "83.12345678901234"),
+            (1e-5, "0.00001"),
+            (-2.5e-5, "-0.000025"),
+            (1e-7, "1e-7"),
+            (1.5e-300, "1.5e-300"),
+            (9.999e15, "9999000000000000.0"),
+            (1e16, "1e+16"),
+            (6.02e23, "6.02e+23"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(fmt(x, &mut buf), want);
+        }
+        // every finite f64 comes back bit for bit, with no more digits than std's shortest
+        // representation (a second printer), on random bit patterns of all magnitudes
+        let mut r = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200_000 {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            let x = f64::from_bits(r);
+            if !x.is_finite() {
+                continue;
+            }
+            let s = fmt(x, &mut buf);
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x:e} -> {s}");
+            let digits = |t: &str| t.split(['e', 'E']).next().unwrap().bytes().filter(u8::is_ascii_digit).count();
+            let std_digits = format!("{x:e}");
+            let ours = s.split(['e', 'E']).next().unwrap().trim_start_matches(['-', '0', '.']).replace('.', "");
+            let ours = ours.trim_end_matches('0');
+            assert!(ours.len() <= digits(&std_digits), "{x:e} -> {s}");
             assert!(s.len() <= 24, "{s}");
         }
-        let mut s = String::new();
-        fmt_f64(f64::INFINITY, &mut s);
-        s.push(',');
-        fmt_f64(f64::NEG_INFINITY, &mut s);
-        assert_eq!(s, "inf,-inf");
-        let mut s = String::new();
-        fmt_f64(1e-7, &mut s);
-        assert_eq!(s, "1e-7");
     }
 
     #[test]
@@ -508,7 +546,7 @@ mod tests {
         assert_eq!(lines.len(), 3);
         assert!(lines[0].starts_with("pose_id,x_m,y_m,z_m,roll_deg"));
         // unreachable: coordinates, reachable=false, then nine empty analysis cells
-        assert_eq!(lines[2], "1,0,0,2,0,0,0,false,,,,,,,,,");
+        assert_eq!(lines[2], "1,0.0,0.0,2.0,0.0,0.0,0.0,false,,,,,,,,,");
         let home: Vec<&str> = lines[1].split(',').collect();
         assert_eq!(home.len(), cols.len());
         assert_eq!(home[7], "true");
