@@ -9,10 +9,10 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::sync_channel;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
-use stewart_vib::{Evaluator, Grid, Row};
+use stewart_vib::{Evaluator, Grid, Row, warm_pieces};
 
 use crate::summary::{Summary, fmt_pose};
 use crate::writer::{Encoded, Writer};
@@ -112,17 +112,34 @@ pub(crate) fn run(
     Ok(summary)
 }
 
-/// The rows of the pose ids `ids`, in order, evaluated in parallel (in the current pool).
+/// Pose ids per parallel task of a window (whole warm-start blocks).
+const PIECE: u64 = 1024;
+
+/// The rows of the pose ids `ids`, in order, evaluated in parallel (in the current pool) in
+/// pieces on warm-start block boundaries ([`Evaluator::evaluate_ids`]: the rows do not
+/// depend on the windows, the pieces or the thread count).
 pub(crate) fn evaluate_window(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<Vec<Row>> {
-    let n = usize::try_from(ids.end - ids.start).context("window too large")?;
-    (0..n)
+    let pieces: Vec<Range<u64>> = warm_pieces(ids, PIECE).collect();
+    let rows = pieces
         .into_par_iter()
-        .map(|i| {
-            let id = ids.start + i as u64;
-            let c = grid.coordinates(id);
-            evaluator.evaluate(id, c).with_context(|| format!("pose {id} ({})", fmt_pose(&c)))
+        .map(|piece| {
+            let mut rows = Vec::with_capacity(usize::try_from(piece.end - piece.start).unwrap_or(0));
+            match evaluator.evaluate_ids(grid, piece.clone(), &mut rows) {
+                Ok(()) => Ok(rows),
+                Err(e) => Err(failing_pose(evaluator, grid, piece.clone())
+                    .unwrap_or_else(|| anyhow::Error::new(e).context(format!("poses {}..{}", piece.start, piece.end)))),
+            }
         })
-        .collect()
+        .collect::<Result<Vec<Vec<Row>>>>()?;
+    Ok(rows.concat())
+}
+
+/// The first pose of `ids` that fails on its own, with its id and coordinates in the error.
+fn failing_pose(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Option<anyhow::Error> {
+    ids.into_iter().find_map(|id| {
+        let c = grid.coordinates(id);
+        evaluator.evaluate(id, c).err().map(|e| anyhow::Error::new(e).context(format!("pose {id} ({})", fmt_pose(&c))))
+    })
 }
 
 #[cfg(test)]
@@ -198,8 +215,20 @@ mod tests {
     fn window_rows_match_sequential_evaluation() {
         let (e, grid, pool) = setup();
         let rows = pool.install(|| evaluate_window(&e, &grid, 0..45)).unwrap();
-        for (id, r) in (0..45).zip(&rows) {
-            assert_eq!(*r, e.evaluate(id, grid.coordinates(id)).unwrap());
+        let mut one = Vec::new();
+        e.evaluate_ids(&grid, 0..45, &mut one).unwrap();
+        assert_eq!(rows, one);
+        // the fast kernel, warm-started: windows and pieces (1024 ids) change nothing
+        let p = Platform::default_platform();
+        let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &stewart_vib::DEFAULT_COLUMNS);
+        assert!(fast.is_fast());
+        let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", &p.home).unwrap();
+        let mut whole = Vec::new();
+        fast.evaluate_ids(&big, 0..big.len(), &mut whole).unwrap();
+        let mut pieces = Vec::new();
+        for lo in (0..big.len()).step_by(777) {
+            pieces.extend(pool.install(|| evaluate_window(&fast, &big, lo..big.len().min(lo + 777))).unwrap());
         }
+        assert_eq!(pieces, whole);
     }
 }

@@ -18,6 +18,23 @@ use crate::pose::Pose;
 /// when the pieces start on multiples of it; any split gives the same rows.
 pub const WARM_BLOCK: u64 = 64;
 
+/// `ids` cut into consecutive pieces for parallel [`Evaluator::evaluate_ids`] calls: every
+/// piece but the first starts on a multiple of [`WARM_BLOCK`] (so no pose is evaluated
+/// twice), and each holds about `size` ids (rounded up to whole blocks), at least one.
+pub fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Range<u64>> {
+    let step = size.max(1).div_ceil(WARM_BLOCK) * WARM_BLOCK;
+    let mut lo = ids.start;
+    std::iter::from_fn(move || {
+        (lo < ids.end).then(|| {
+            // the next multiple of `step` above `lo` (a multiple of WARM_BLOCK too)
+            let hi = ids.end.min((lo / step + 1).saturating_mul(step));
+            let piece = lo..hi;
+            lo = hi;
+            piece
+        })
+    })
+}
+
 /// A column of the sweep output.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Column {
@@ -446,5 +463,32 @@ pub fn row_values(a: &Analysis) -> RowValues {
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_required_s,
         modes: Some(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warm_pieces_cover_the_ids_once_on_block_boundaries() {
+        for (start, end, size) in [(0, 0, 100), (0, 1, 1), (5, 6, 1000), (0, 1000, 100), (37, 10_000, 1), (63, 129, 64)]
+            .into_iter()
+            .chain((0..50).map(|i| (i * 37 % 211, 500 + i * 91, 1 + i * 13)))
+        {
+            let pieces: Vec<_> = warm_pieces(start..end, size).collect();
+            let mut next = start;
+            for (k, p) in pieces.iter().enumerate() {
+                assert_eq!(p.start, next, "{start}..{end} by {size}: {pieces:?}");
+                assert!(p.end > p.start);
+                if k > 0 {
+                    assert_eq!(p.start % WARM_BLOCK, 0, "{pieces:?}");
+                }
+                let blocks = size.div_ceil(WARM_BLOCK);
+                assert!(p.end - p.start <= blocks * WARM_BLOCK, "{pieces:?}");
+                next = p.end;
+            }
+            assert_eq!(next, end.max(start), "{start}..{end} by {size}");
+        }
     }
 }

@@ -46,7 +46,7 @@ pub use eigenstiffness::{Eigenstiffnesses, eigenstiffnesses};
 pub use error::{Error, Result};
 pub use evaluate::{
     Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, WARM_BLOCK, parse_columns,
-    row_values,
+    row_values, warm_pieces,
 };
 pub use extreme::{
     IterationStats, extreme_eigenvalues, iteration_stats, kernel_extremes, kernel_extremes_warm, min_eigenvalue,

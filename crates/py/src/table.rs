@@ -11,7 +11,9 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rayon::prelude::*;
-use stewart_vib::{Column, ColumnType, Evaluator, FrameChoice, Grid, Platform, Row, Shard, Value, parse_columns};
+use stewart_vib::{
+    Column, ColumnType, Evaluator, FrameChoice, Grid, Platform, Row, Shard, Value, parse_columns, warm_pieces,
+};
 
 use crate::convert::{StewartError, guard, invalid};
 
@@ -140,11 +142,13 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     spec.parse::<Shard>().map_err(|e| StewartError::new_err(e.to_string()))
 }
 
+/// `rows(i..j)`: the rows of result rows `i..j`, evaluated in parallel in the current pool.
+type Rows<'a> = dyn Fn(std::ops::Range<usize>) -> stewart_vib::Result<Vec<Row>> + Sync + 'a;
+
 fn run<'py>(
     py: Python<'py>,
-    evaluator: &Evaluator,
     n: usize,
-    coordinates: &(dyn Fn(usize) -> (u64, [f64; 6]) + Sync),
+    rows: &Rows<'_>,
     columns: &[Column],
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -167,20 +171,12 @@ fn run<'py>(
         let pool = &pool;
         py.detach(move || {
             guard("the evaluation of poses", || {
-                let work = || {
-                    (start..end)
-                        .into_par_iter()
-                        .map(|i| {
-                            let (id, c) = coordinates(i);
-                            evaluator.evaluate(id, c)
-                        })
-                        .collect::<stewart_vib::Result<Vec<Row>>>()
-                };
-                let rows = match pool {
+                let work = || rows(start..end);
+                let window = match pool {
                     Some(p) => p.install(work),
                     None => work(),
                 }?;
-                for r in &rows {
+                for r in &window {
                     table.push(r);
                 }
                 Ok(())
@@ -204,11 +200,17 @@ pub(crate) fn evaluate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let columns = columns_arg(columns)?;
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
-    let coordinates = |i: usize| {
-        let p = poses[i];
-        (i as u64, [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
+    let rows = |range: std::ops::Range<usize>| {
+        range
+            .into_par_iter()
+            .map(|i| {
+                let p = poses[i];
+                evaluator
+                    .evaluate(i as u64, [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
+            })
+            .collect()
     };
-    run(py, &evaluator, poses.len(), &coordinates, &columns, threads)
+    run(py, poses.len(), &rows, &columns, threads)
 }
 
 /// `sweep(grid, shard)`: the CLI's grid and shard semantics.
@@ -236,12 +238,21 @@ pub(crate) fn sweep<'py>(
         ));
     }
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
+    // the CLI's evaluation (warm-started in aligned pieces), so the rows are the CLI's bit
+    // for bit whatever the windows and threads
     let first = ids.start;
-    let coordinates = |i: usize| {
-        let id = first + i as u64;
-        (id, grid.coordinates(id))
+    let rows = |range: std::ops::Range<usize>| {
+        let pieces: Vec<_> = warm_pieces(first + range.start as u64..first + range.end as u64, 1024).collect();
+        let parts = pieces
+            .into_par_iter()
+            .map(|piece| {
+                let mut out = Vec::new();
+                evaluator.evaluate_ids(&grid, piece, &mut out).map(|()| out)
+            })
+            .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()?;
+        Ok(parts.concat())
     };
-    run(py, &evaluator, n as usize, &coordinates, &columns, threads)
+    run(py, n as usize, &rows, &columns, threads)
 }
 
 /// The key-value metadata of a sweep, with the CLI's keys (`stewart_vib.*`): what

@@ -256,10 +256,8 @@ def test_sweep_equals_the_cli_parquet(tmp_path, grid, kwargs, flags):
     for name in cli.column_names:
         a, b = ours.column(name), cli.column(name)
         assert a.null_count == b.null_count, name
-        assert a.equals(b) or np.allclose(
-            a.to_numpy(zero_copy_only=False).astype(float), b.to_numpy(zero_copy_only=False).astype(float),
-            rtol=1e-12, atol=0, equal_nan=True,
-        ), name  # fmt: skip
+        # the same evaluation (warm-started in the same aligned blocks): equal bit for bit
+        assert a.equals(b), name
     assert "stewart_vib.platform" in md_cli
     md_ours = {k.decode(): v.decode() for k, v in ours.schema.metadata.items()}
     for key in md_cli.keys() - {"stewart_vib.tool"}:
