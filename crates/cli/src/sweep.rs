@@ -65,7 +65,7 @@ pub(crate) fn run(
         });
         let computed = (|| -> Result<()> {
             // the rows evaluated but not yet encoded
-            let mut pending: Option<Vec<Row>> = None;
+            let mut pending: Option<Vec<Vec<Row>>> = None;
             let mut lo = ids.start;
             loop {
                 if stop.load(Ordering::SeqCst) {
@@ -75,14 +75,19 @@ pub(crate) fn run(
                 let (rows, encoded) = pool.install(|| {
                     rayon::join(
                         || (lo < hi).then(|| evaluate_window(evaluator, grid, lo..hi)).transpose(),
-                        || pending.as_deref().map(|p| encoder.encode(p)).transpose(),
+                        || {
+                            let p: Vec<&[Row]> = pending.as_ref()?.iter().map(Vec::as_slice).collect();
+                            for s in &p {
+                                summary.add_all(s);
+                            }
+                            Some(encoder.encode(&p))
+                        },
                     )
                 });
                 if let Some(p) = pending.take() {
-                    summary.add_all(&p);
-                    progress.inc(p.len() as u64);
+                    progress.inc(p.iter().map(|s| s.len() as u64).sum());
                 }
-                if let Some(e) = encoded?
+                if let Some(e) = encoded.transpose()?
                     && !e.is_empty()
                     && tx.send(Some(e)).is_err()
                 {
@@ -118,7 +123,7 @@ const PIECE: u64 = 1024;
 /// The rows of the pose ids `ids`, in order, evaluated in parallel (in the current pool) in
 /// pieces on warm-start block boundaries ([`Evaluator::evaluate_ids`]: the rows do not
 /// depend on the windows, the pieces or the thread count).
-pub(crate) fn evaluate_window(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<Vec<Row>> {
+pub(crate) fn evaluate_window(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<Vec<Vec<Row>>> {
     let pieces: Vec<Range<u64>> = warm_pieces(ids, PIECE).collect();
     let rows = pieces
         .into_par_iter()
@@ -131,7 +136,7 @@ pub(crate) fn evaluate_window(evaluator: &Evaluator, grid: &Grid, ids: Range<u64
             }
         })
         .collect::<Result<Vec<Vec<Row>>>>()?;
-    Ok(rows.concat())
+    Ok(rows)
 }
 
 /// The first pose of `ids` that fails on its own, with its id and coordinates in the error.
@@ -149,15 +154,15 @@ mod tests {
     use stewart_vib::{FrameChoice, Platform};
 
     use super::*;
-    use crate::writer::{Encoder, Sink};
+    use crate::writer::{Encoder, Pieces, Sink};
 
     /// Records the pose ids it is given (encoder) and whether it was finished (sink).
     #[derive(Clone)]
     struct Recorder(Arc<Mutex<(Vec<u64>, bool)>>);
 
     impl Encoder for Recorder {
-        fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>> {
-            self.0.lock().unwrap().0.extend(rows.iter().map(|r| r.pose_id));
+        fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
+            self.0.lock().unwrap().0.extend(rows.iter().flat_map(|s| s.iter()).map(|r| r.pose_id));
             Ok(vec![Encoded::Bytes(Vec::new())])
         }
         fn flush(&mut self) -> Result<Vec<Encoded>> {
@@ -214,7 +219,7 @@ mod tests {
     #[test]
     fn window_rows_match_sequential_evaluation() {
         let (e, grid, pool) = setup();
-        let rows = pool.install(|| evaluate_window(&e, &grid, 0..45)).unwrap();
+        let rows = pool.install(|| evaluate_window(&e, &grid, 0..45)).unwrap().concat();
         let mut one = Vec::new();
         e.evaluate_ids(&grid, 0..45, &mut one).unwrap();
         assert_eq!(rows, one);
@@ -227,7 +232,7 @@ mod tests {
         fast.evaluate_ids(&big, 0..big.len(), &mut whole).unwrap();
         let mut pieces = Vec::new();
         for lo in (0..big.len()).step_by(777) {
-            pieces.extend(pool.install(|| evaluate_window(&fast, &big, lo..big.len().min(lo + 777))).unwrap());
+            pieces.extend(pool.install(|| evaluate_window(&fast, &big, lo..big.len().min(lo + 777))).unwrap().concat());
         }
         assert_eq!(pieces, whole);
     }

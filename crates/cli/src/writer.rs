@@ -36,6 +36,39 @@ const CSV_BLOCK: usize = 2048;
 /// A writer: its encoder half and its sink half.
 pub(crate) type Writer = (Box<dyn Encoder>, Box<dyn Sink>);
 
+/// A window of rows in pose-id order, in the pieces the parallel evaluation made (no copy
+/// into one vector).
+pub(crate) type Pieces<'a> = [&'a [Row]];
+
+/// The number of rows of `p`.
+pub(crate) fn count(p: &Pieces) -> usize {
+    p.iter().map(|s| s.len()).sum()
+}
+
+/// The rows of `p`, in order.
+fn each<'a>(p: &'a Pieces<'a>) -> impl Iterator<Item = &'a Row> + 'a {
+    p.iter().flat_map(|s| s.iter())
+}
+
+/// `p` cut after its first `n` rows.
+fn split_pieces<'a>(p: &Pieces<'a>, mut n: usize) -> (Vec<&'a [Row]>, Vec<&'a [Row]>) {
+    let (mut head, mut tail) = (Vec::new(), Vec::new());
+    for &s in p {
+        if n >= s.len() {
+            head.push(s);
+            n -= s.len();
+        } else {
+            let (a, b) = s.split_at(n);
+            if !a.is_empty() {
+                head.push(a);
+            }
+            tail.push(b);
+            n = 0;
+        }
+    }
+    (head, tail)
+}
+
 /// What an [`Encoder`] hands to its [`Sink`].
 pub(crate) enum Encoded {
     /// Bytes to append as they are (CSV).
@@ -47,7 +80,7 @@ pub(crate) enum Encoded {
 /// Encodes windows of rows, in pose-id order; runs in the sweep's thread pool.
 pub(crate) trait Encoder: Send {
     /// Encode a window; returns what is ready for the file (possibly nothing yet).
-    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>>;
+    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>>;
     /// Encode what is still buffered after the last window.
     fn flush(&mut self) -> Result<Vec<Encoded>>;
 }
@@ -143,17 +176,17 @@ impl ParquetEncoder {
 }
 
 impl Encoder for ParquetEncoder {
-    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>> {
+    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
         let mut out = Vec::new();
-        let mut rest = rows;
-        while !rest.is_empty() {
+        let mut rest = rows.to_vec();
+        while count(&rest) > 0 {
             if self.group.is_none() {
                 let writers = self.factory.create_column_writers(self.groups).context("could not start a row group")?;
                 self.groups += 1;
                 self.group = Some(OpenGroup { writers, rows: 0 });
             }
             let Some(group) = self.group.as_mut() else { unreachable!("opened above") };
-            let (part, tail) = rest.split_at(rest.len().min(self.group_rows - group.rows));
+            let (part, tail) = split_pieces(&rest, self.group_rows - group.rows);
             rest = tail;
             let fields: &[FieldRef] = self.schema.fields();
             group
@@ -161,13 +194,13 @@ impl Encoder for ParquetEncoder {
                 .par_iter_mut()
                 .zip(self.columns.par_iter().zip(fields.par_iter()))
                 .try_for_each(|(w, (&c, f))| -> parquet::errors::Result<()> {
-                    for leaf in compute_leaves(f, &column_array(c, part))? {
+                    for leaf in compute_leaves(f, &column_array(c, &part))? {
                         w.write(&leaf)?;
                     }
                     Ok(())
                 })
                 .context("could not encode Parquet rows")?;
-            group.rows += part.len();
+            group.rows += count(&part);
             let bytes: usize = group.writers.iter().map(ArrowColumnWriter::get_estimated_total_bytes).sum();
             if group.rows == self.group_rows || bytes >= ROW_GROUP_BYTES {
                 out.extend(self.close_group()?);
@@ -223,14 +256,12 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
 /// The Arrow array of column `c` of `rows`: one typed loop per column (no per-cell
 /// dispatch on the column), and no validity buffer when nothing is null (the common case:
 /// every pose reachable).
-pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
+pub(crate) fn column_array(c: Column, rows: &Pieces) -> ArrayRef {
     match c {
-        Column::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
-        Column::Coord(i) => {
-            Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates[usize::from(i)])))
-        }
-        Column::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[usize::from(i)]))),
-        Column::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
+        Column::PoseId => Arc::new(UInt64Array::new(collect(rows, |r| r.pose_id).into(), None)),
+        Column::Coord(i) => Arc::new(Float64Array::new(collect(rows, |r| r.coordinates[usize::from(i)]).into(), None)),
+        Column::Leg(i) => Arc::new(Float64Array::new(collect(rows, |r| r.leg_lengths[usize::from(i)]).into(), None)),
+        Column::Reachable => Arc::new(BooleanArray::new(each(rows).map(|r| r.reachable).collect(), None)),
         Column::Singular => booleans(rows, |r| analysis(r).map(|v| v.singular)),
         Column::Overdamped => booleans(rows, |r| analysis(r).map(|v| v.overdamped)),
         Column::FMin => floats(rows, |r| analysis(r).map(|v| v.f_min_hz)),
@@ -252,26 +283,35 @@ pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     }
 }
 
+/// One value per row, into a vector of the right size at once.
+fn collect<T>(rows: &Pieces, get: impl Fn(&Row) -> T) -> Vec<T> {
+    let mut v = Vec::with_capacity(count(rows));
+    for s in rows {
+        v.extend(s.iter().map(&get));
+    }
+    v
+}
+
 /// The analysis of a row.
 fn analysis(r: &Row) -> Option<&RowValues> {
     r.values.as_ref()
 }
 
 /// A nullable float column.
-fn floats(rows: &[Row], get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
-    let values: Vec<f64> = rows.iter().map(|r| get(r).unwrap_or(0.0)).collect();
+fn floats(rows: &Pieces, get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
+    let values = collect(rows, |r| get(r).unwrap_or(0.0));
     Arc::new(Float64Array::new(values.into(), validity(rows, |r| get(r).is_some())))
 }
 
 /// A nullable boolean column.
-fn booleans(rows: &[Row], get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
-    let values = rows.iter().map(|r| get(r).unwrap_or(false)).collect();
+fn booleans(rows: &Pieces, get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
+    let values = each(rows).map(|r| get(r).unwrap_or(false)).collect();
     Arc::new(BooleanArray::new(values, validity(rows, |r| get(r).is_some())))
 }
 
 /// The validity buffer of a column, `None` when every value is there.
-fn validity(rows: &[Row], valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
-    (!rows.iter().all(&valid)).then(|| rows.iter().map(valid).collect())
+fn validity(rows: &Pieces, valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
+    (!each(rows).all(&valid)).then(|| each(rows).map(valid).collect())
 }
 
 /// A CSV writer of `columns` to `out`; writes the header row at once.
@@ -312,9 +352,11 @@ impl CsvEncoder {
 }
 
 impl Encoder for CsvEncoder {
-    fn encode(&mut self, rows: &[Row]) -> Result<Vec<Encoded>> {
+    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
         let this = &*self;
-        Ok(vec![Encoded::Bytes(rows.par_chunks(CSV_BLOCK).map(|b| this.format(b)).collect())])
+        Ok(vec![Encoded::Bytes(
+            rows.par_iter().flat_map_iter(|s| s.chunks(CSV_BLOCK)).map(|b| this.format(b)).collect(),
+        )])
     }
 
     fn flush(&mut self) -> Result<Vec<Encoded>> {
@@ -395,7 +437,7 @@ mod tests {
         let mut n = 1;
         while !rest.is_empty() {
             let (w, tail) = rest.split_at(n.min(rest.len()));
-            for e in enc.encode(w).unwrap() {
+            for e in enc.encode(&[w]).unwrap() {
                 sink.write(e).unwrap();
             }
             rest = tail;
@@ -476,7 +518,9 @@ mod tests {
         let once = |make: &dyn Fn(Shared) -> Result<Writer>| {
             let buf = Shared::default();
             let (mut enc, mut sink) = make(buf.clone()).unwrap();
-            for e in enc.encode(&rows).unwrap().into_iter().chain(enc.flush().unwrap()) {
+            let (a, b) = rows.split_at(40);
+            let (b, c) = b.split_at(0);
+            for e in enc.encode(&[a, b, c]).unwrap().into_iter().chain(enc.flush().unwrap()) {
                 sink.write(e).unwrap();
             }
             sink.finish().unwrap();
