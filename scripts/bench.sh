@@ -5,7 +5,8 @@
 # target/venv (numpy, pyarrow, threadpoolctl), then on one grid of ~10^7 poses times
 #   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
 #   and benches/numpy_baseline.py (vectorised numpy, compute only),
-# measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, and cross-checks the
+# measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, times the kernel alone on one
+# thread (crates/core/examples/kernel_loop: warm, cold, full analysis), and cross-checks the
 # numpy baseline against the CLI's Parquet on a small grid with unreachable poses.
 # Prints a Markdown table and writes it to target/bench/report.md. Takes ~5-8 minutes on
 # 2 cores. Exits non-zero if the cross-check fails.
@@ -46,6 +47,10 @@ step() { printf '==> %s\n' "$*" >&2; printf '==> %s\n' "$*" >>"$log"; }
 step "cargo build --release -p stewart-sweep"
 cargo build --release --locked -p stewart-sweep 2>>"$log"
 bin=target/release/stewart-sweep
+
+step "cargo build --release -p stewart-vib --example kernel_loop"
+cargo build --release --locked -p stewart-vib --example kernel_loop 2>>"$log"
+kernel_bin=target/release/examples/kernel_loop
 
 # --- (b) venv --------------------------------------------------------------------------
 step "Python venv target/venv"
@@ -148,6 +153,26 @@ row "stewart-sweep, $threads threads, Parquet ($timing)" "$n_small" "$wall" "$(r
   "$rss_small" "$(mib "$out/small.parquet")"
 rm -f "$out/small.parquet"
 
+# --- the kernel alone, one thread: best of 3 runs of each mode ------------------------------
+kernel_grid="x=-0.1:0.1:100,y=-0.1:0.1:100,yaw=-10:10:50"
+# kernel MODE: the best poses/s of three runs into $kernel_rate
+kernel() {
+  local best=0 r i
+  for i in 1 2 3; do
+    r=$("$kernel_bin" "$kernel_grid" "$1" | tee -a "$log" | awk '/poses\/s/ { print $(NF - 1) }')
+    best=$(awk -v a="$best" -v b="$r" 'BEGIN { print (b > a) ? b : a }')
+  done
+  kernel_rate=$best
+}
+us() { awk -v r="$1" 'BEGIN { printf "%.2f", 1e6 / r }'; }
+step "kernel alone (examples/kernel_loop), 1 thread, 5e5 poses"
+kernel fast
+k_warm=$kernel_rate
+kernel cold
+k_cold=$kernel_rate
+kernel full
+k_full=$kernel_rate
+
 # --- (c) the numpy baseline ----------------------------------------------------------------
 step "numpy baseline, $(sci "$n_numpy") poses"
 run numpy "${pynum[@]}" benches/numpy_baseline.py --grid "$numpy_grid"
@@ -189,6 +214,9 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| stewart-sweep (1 thread) / numpy (one thread in practice) | $(ratio "$r_one" "$r_np") x |"
   echo "| stewart-sweep speed-up, $threads threads / 1 thread | $(ratio "$r_par" "$r_one") x |"
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
+  echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"
+  echo "| kernel alone, 1 thread, each pose cold (\`kernel_loop ... cold\`, best of 3) | $(us "$k_cold") µs/pose |"
+  echo "| full analysis, 1 thread (\`kernel_loop ... full\`, best of 3) | $(us "$k_full") µs/pose |"
   echo "| peak RSS, $(sci "$n_small") -> $(sci "$n_big") poses | $rss_small -> $rss_big MiB |"
   echo "| numpy peak RSS ($(sci "$n_numpy") poses, 65536-pose chunks) | $rss_numpy MiB |"
   echo
