@@ -328,18 +328,16 @@ struct CsvEncoder {
 
 impl CsvEncoder {
     fn format(&self, rows: &[Row]) -> Vec<u8> {
-        use std::fmt::Write as _;
         let mut s = String::with_capacity(rows.len() * 24 * self.columns.len());
         let mut buf = zmij::Buffer::new();
+        let mut int = itoa::Buffer::new();
         for r in rows {
             for (i, &c) in self.columns.iter().enumerate() {
                 if i > 0 {
                     s.push(',');
                 }
                 match r.value(c) {
-                    Value::UInt64(x) => {
-                        let _ = write!(s, "{x}");
-                    }
+                    Value::UInt64(x) => s.push_str(int.format(x)),
                     Value::Float64(Some(x)) => fmt_f64(x, &mut s, &mut buf),
                     Value::Boolean(Some(b)) => s.push_str(if b { "true" } else { "false" }),
                     Value::Float64(None) | Value::Boolean(None) => {}
