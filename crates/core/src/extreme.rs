@@ -91,79 +91,108 @@ pub(crate) struct Tridiagonal {
     e: [f64; N],
 }
 
-/// Householder reduction `QᵀMQ = T` (values only). Reads the lower triangle.
-pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
-    let mut a = [[0.0f64; N]; N];
-    for j in 0..N {
-        for i in 0..N {
-            a[i][j] = m[(i.max(j), i.min(j))];
-        }
-    }
-    let mut d = [0.0; N];
-    let mut e = [0.0; N];
-    // one call per column with a constant `K`, so that every loop has constant bounds and
-    // is unrolled (measured: a third of the instructions of the loop over k)
-    reflect::<0>(&mut a, &mut d, &mut e);
-    reflect::<1>(&mut a, &mut d, &mut e);
-    reflect::<2>(&mut a, &mut d, &mut e);
-    reflect::<3>(&mut a, &mut d, &mut e);
-    d[N - 2] = a[N - 2][N - 2];
-    d[N - 1] = a[N - 1][N - 1];
-    e[N - 2] = a[N - 1][N - 2];
-    e[N - 1] = 0.0;
-    let mut e2 = [0.0; N];
-    for k in 0..N - 1 {
-        // split where the coupling is negligible against its neighbours
-        e2[k] = if e[k].abs() <= f64::EPSILON * (d[k].abs() + d[k + 1].abs()) { 0.0 } else { e[k] * e[k] };
-    }
-    Tridiagonal { d, e2, e }
+/// A symmetric 6×6 matrix by its lower triangle: `[r][c]` for `c ≤ r` (the rest unread).
+pub(crate) type Lower = [[f64; N]; N];
+
+/// The lower triangle of a symmetric matrix.
+pub(crate) fn lower(m: &Mat6) -> Lower {
+    std::array::from_fn(|r| std::array::from_fn(|c| if c <= r { m[(r, c)] } else { 0.0 }))
 }
 
-/// Householder step `K`: reflect column `K` below the diagonal onto `e[K]·e₁`.
+/// Householder reduction `QᵀMQ = T` (values only). Reads the lower triangle.
+pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
+    let [t] = tridiagonalize_lanes(&[lower(m)]);
+    t
+}
+
+/// [`tridiagonalize`] of `L` matrices at once, each step of the `L` reductions interleaved
+/// so that their chains (a square root and a division per column) overlap. Works on the
+/// lower triangles only: the symmetric rank-two updates touch half the entries.
+pub(crate) fn tridiagonalize_lanes<const L: usize>(a: &[Lower; L]) -> [Tridiagonal; L] {
+    let mut a = *a;
+    let mut d = [[0.0; N]; L];
+    let mut e = [[0.0; N]; L];
+    // one call per column with a constant `K`, so that every loop has constant bounds and
+    // is unrolled (measured: a third of the instructions of the loop over k)
+    reflect::<0, L>(&mut a, &mut d, &mut e);
+    reflect::<1, L>(&mut a, &mut d, &mut e);
+    reflect::<2, L>(&mut a, &mut d, &mut e);
+    reflect::<3, L>(&mut a, &mut d, &mut e);
+    std::array::from_fn(|l| {
+        let (mut d, mut e, a) = (d[l], e[l], &a[l]);
+        d[N - 2] = a[N - 2][N - 2];
+        d[N - 1] = a[N - 1][N - 1];
+        e[N - 2] = a[N - 1][N - 2];
+        e[N - 1] = 0.0;
+        let mut e2 = [0.0; N];
+        for k in 0..N - 1 {
+            // split where the coupling is negligible against its neighbours
+            e2[k] = if e[k].abs() <= f64::EPSILON * (d[k].abs() + d[k + 1].abs()) { 0.0 } else { e[k] * e[k] };
+        }
+        Tridiagonal { d, e2, e }
+    })
+}
+
+/// Householder step `K` of each lane: reflect column `K` below the diagonal onto `e[K]·e₁`
+/// (lower triangles).
 #[inline]
-fn reflect<const K: usize>(a: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N]) {
-    let mut tail2 = 0.0;
-    for i in K + 2..N {
-        tail2 += a[i][K] * a[i][K];
-    }
-    let x0 = a[K + 1][K];
-    d[K] = a[K][K];
-    let norm2 = tail2 + x0 * x0;
-    if tail2 <= f64::MIN_POSITIVE {
-        e[K] = x0;
-        return;
-    }
-    let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
-    let mut v = [0.0; N];
-    for i in K + 1..N {
-        v[i] = a[i][K];
-    }
-    v[K + 1] -= alpha;
-    let vtv = tail2 + v[K + 1] * v[K + 1];
-    let beta = 2.0 / vtv;
-    // p = beta · A22 v
-    let mut p = [0.0; N];
-    for i in K + 1..N {
-        let mut s = 0.0;
-        for j in K + 1..N {
-            s += a[i][j] * v[j];
+fn reflect<const K: usize, const L: usize>(a: &mut [Lower; L], d: &mut [[f64; N]; L], e: &mut [[f64; N]; L]) {
+    // `A₂₂ v` from the lower triangle
+    let sym = |a: &Lower, i: usize, j: usize| if j <= i { a[i][j] } else { a[j][i] };
+    let mut skip = [false; L];
+    let mut v = [[0.0; N]; L];
+    let mut beta = [0.0; L];
+    for l in 0..L {
+        let a = &a[l];
+        let mut tail2 = 0.0;
+        for i in K + 2..N {
+            tail2 += a[i][K] * a[i][K];
         }
-        p[i] = beta * s;
+        let x0 = a[K + 1][K];
+        d[l][K] = a[K][K];
+        let norm2 = tail2 + x0 * x0;
+        if tail2 <= f64::MIN_POSITIVE {
+            e[l][K] = x0;
+            skip[l] = true;
+            continue;
+        }
+        let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
+        for i in K + 1..N {
+            v[l][i] = a[i][K];
+        }
+        v[l][K + 1] -= alpha;
+        let vtv = tail2 + v[l][K + 1] * v[l][K + 1];
+        beta[l] = 2.0 / vtv;
+        e[l][K] = alpha;
     }
-    let mut vp = 0.0;
-    for i in K + 1..N {
-        vp += v[i] * p[i];
-    }
-    let kk = 0.5 * beta * vp;
-    for i in K + 1..N {
-        p[i] -= kk * v[i];
-    }
-    for i in K + 1..N {
-        for j in K + 1..N {
-            a[i][j] -= v[i] * p[j] + p[i] * v[j];
+    for l in 0..L {
+        if skip[l] {
+            continue;
+        }
+        let (a, v) = (&mut a[l], &v[l]);
+        // p = beta · A₂₂ v, then p − (beta vᵀp/2) v
+        let mut p = [0.0; N];
+        for i in K + 1..N {
+            let mut s = 0.0;
+            for j in K + 1..N {
+                s += sym(a, i, j) * v[j];
+            }
+            p[i] = beta[l] * s;
+        }
+        let mut vp = 0.0;
+        for i in K + 1..N {
+            vp += v[i] * p[i];
+        }
+        let kk = 0.5 * beta[l] * vp;
+        for i in K + 1..N {
+            p[i] -= kk * v[i];
+        }
+        for i in K + 1..N {
+            for j in K + 1..=i {
+                a[i][j] -= v[i] * p[j] + p[i] * v[j];
+            }
         }
     }
-    e[K] = alpha;
 }
 
 /// What one Laguerre iteration proposes from `x` below the spectrum, with
@@ -425,7 +454,12 @@ pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
 /// [`kernel_extremes`]. The results agree with [`kernel_extremes`]' to within round-off,
 /// not necessarily bit for bit. (A tridiagonal that splits into blocks ignores the starts.)
 pub fn kernel_extremes_warm(a: &Mat6, m: &Mat6, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
-    let (ta, tm) = (tridiagonalize(a), tridiagonalize(m));
+    kernel_extremes_lower(&lower(a), &lower(m), starts)
+}
+
+/// [`kernel_extremes_warm`] of two lower triangles.
+pub(crate) fn kernel_extremes_lower(a: &Lower, m: &Lower, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
+    let [ta, tm] = tridiagonalize_lanes(&[*a, *m]);
     let unsplit = |t: &Tridiagonal| t.e2[..N - 1].iter().all(|&e| e != 0.0);
     if unsplit(&ta) && unsplit(&tm) {
         let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0], [starts[0], -starts[1], starts[2]])?;
@@ -510,6 +544,42 @@ mod tests {
                 assert!(ok(lo, rlo), "{what}: warm start {i} ({x_lo}): λ_min {lo} vs {rlo}");
                 assert!(ok(hi, rhi), "{what}: warm start {j} ({}): λ_max {hi} vs {rhi}", -x_hi);
                 assert!(ok(mm, -rhi), "{what}: warm start {j} ({x_hi}): λ_min(−M) {mm} vs {}", -rhi);
+            }
+        }
+    }
+
+    /// The tridiagonal form has the matrix's eigenvalues (nalgebra on both), and reducing
+    /// two matrices in lanes gives each one's reduction bit for bit.
+    #[test]
+    fn tridiagonal_form_keeps_the_eigenvalues() {
+        let mut r = StdRng::seed_from_u64(11);
+        let sorted = |m: &Mat6| {
+            let mut v: Vec<f64> = SymmetricEigen::new(*m).eigenvalues.iter().copied().collect();
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        for i in 0..500 {
+            let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+            let b = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+            let (s, t) = if i % 2 == 0 {
+                (a + a.transpose(), b * b.transpose())
+            } else {
+                (a * a.transpose(), b + b.transpose())
+            };
+            let [ts, tt] = tridiagonalize_lanes(&[lower(&s), lower(&t)]);
+            for (m, tri) in [(&s, &ts), (&t, &tt)] {
+                let alone = tridiagonalize(m);
+                assert_eq!((alone.d, alone.e, alone.e2), (tri.d, tri.e, tri.e2), "lanes vs alone");
+                let rebuilt = Mat6::from_fn(|i, j| match i.abs_diff(j) {
+                    0 => tri.d[i],
+                    1 => tri.e[i.min(j)],
+                    _ => 0.0,
+                });
+                let (want, got) = (sorted(m), sorted(&rebuilt));
+                let norm = want[0].abs().max(want[5].abs());
+                for k in 0..N {
+                    assert!((want[k] - got[k]).abs() <= 1e-13 * norm, "{i}: eigenvalue {k}: {} vs {}", got[k], want[k]);
+                }
             }
         }
     }
