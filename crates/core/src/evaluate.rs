@@ -224,8 +224,9 @@ pub struct RowValues {
     pub overdamped: bool,
     /// `2/μ_min`, s (`None` when singular).
     pub xi_req_s: Option<f64>,
-    /// All six modes, when the evaluator was asked for mode columns.
-    pub modes: Option<ModeValues>,
+    /// All six modes, when the evaluator was asked for mode columns (boxed: most sweeps do
+    /// not ask, and a row without them is 40 % smaller to move and to encode from).
+    pub modes: Option<Box<ModeValues>>,
 }
 
 /// The per-mode columns.
@@ -462,7 +463,7 @@ pub fn row_values(a: &Analysis) -> RowValues {
         margin: a.overdamping.margin,
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_required_s,
-        modes: Some(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m }),
+        modes: Some(Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })),
     }
 }
 
