@@ -105,6 +105,22 @@ impl Summary {
         }
     }
 
+    /// Account for the rows summarised in `later`, which all come after this summary's
+    /// rows: the same as adding them here one by one (ties still keep the lower pose id).
+    pub(crate) fn merge(&mut self, later: &Summary) {
+        self.poses += later.poses;
+        self.reachable += later.reachable;
+        self.overdamped += later.overdamped;
+        self.singular += later.singular;
+        self.first_singular = self.first_singular.or(later.first_singular);
+        if let Some(m) = later.min_margin {
+            keep(&mut self.min_margin, m.value, m.pose_id, m.coordinates, |a, b| a < b);
+        }
+        if let Some(x) = later.max_xi_req {
+            keep(&mut self.max_xi_req, x.value, x.pose_id, x.coordinates, |a, b| a > b);
+        }
+    }
+
     /// The report: a few lines for stderr. `stiffness` is each leg's `k` (N/m), `xi` the
     /// platform's `ξ = δ/k` when proportional.
     pub(crate) fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Duration) -> String {
@@ -244,5 +260,28 @@ mod row_tests {
         let m = s.min_margin.unwrap();
         assert!((m.value - 0.364).abs() < 5e-4 && m.pose_id == 0, "{m:?}");
         assert!(s.max_xi_req.unwrap().value < 0.004, "over-damped at home: xi_req below xi");
+    }
+
+    #[test]
+    fn merged_summaries_equal_one_pass() {
+        // reachable, unreachable and singular-free poses; equal margins at mirrored poses
+        let p = Platform::default_platform();
+        let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.2:0.2:5,yaw=-30:30:3", &p.home).unwrap();
+        let e = Evaluator::new(p, FrameChoice::Com);
+        let rows: Vec<Row> = (0..grid.len()).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect();
+        let mut whole = Summary::default();
+        whole.add_all(&rows);
+        assert!(whole.reachable > 0 && whole.reachable < whole.poses);
+        for cuts in [vec![0], vec![1, 2, 50], vec![17, 17, 60, 104], (0..105).collect::<Vec<_>>()] {
+            let mut merged = Summary::default();
+            let mut lo = 0;
+            for hi in cuts.into_iter().chain([rows.len()]) {
+                let mut part = Summary::default();
+                part.add_all(&rows[lo..hi]);
+                merged.merge(&part);
+                lo = hi;
+            }
+            assert_eq!(merged, whole);
+        }
     }
 }

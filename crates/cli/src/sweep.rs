@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use stewart_vib::{Evaluator, Grid, Row, warm_pieces};
 
 use crate::summary::{Summary, fmt_pose};
-use crate::writer::{Encoded, Writer};
+use crate::writer::{Encoded, Layout, Prepared, Writer};
 
 /// Poses per window.
 pub(crate) const WINDOW: u64 = 1 << 15;
@@ -32,19 +32,20 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-/// Evaluate the poses `ids` of `grid` in `pool`, encode them with `encoder` (in `pool`
-/// too) and write them, in pose-id order, with `sink` on a thread of its own (finished only
-/// when every window went through). `stop` is checked between windows. Returns the summary
-/// of the rows.
+/// Evaluate the poses `ids` of `grid` in `pool`, lay them out and encode them with
+/// `writer` (in `pool` too) and write them, in pose-id order, with its sink on a thread of
+/// its own (finished only when every window went through). `stop` is checked between
+/// windows. Returns the summary of the rows.
 pub(crate) fn run(
     evaluator: &Evaluator,
     grid: &Grid,
     ids: Range<u64>,
     pool: &rayon::ThreadPool,
-    (mut encoder, sink): Writer,
+    writer: Writer,
     progress: &ProgressBar,
     stop: &AtomicBool,
 ) -> Result<Summary> {
+    let Writer { layout, mut encoder, sink } = writer;
     let mut summary = Summary::default();
     std::thread::scope(|scope| {
         // Some(output) to write, None to finish; a closed channel without None abandons.
@@ -64,37 +65,39 @@ pub(crate) fn run(
             Ok(())
         });
         let computed = (|| -> Result<()> {
-            // the rows evaluated but not yet encoded
-            let mut pending: Option<Vec<Vec<Row>>> = None;
+            // the window evaluated but not yet encoded
+            let mut pending: Option<Vec<Piece>> = None;
             let mut lo = ids.start;
             loop {
                 if stop.load(Ordering::SeqCst) {
                     return Err(Interrupted.into());
                 }
                 let hi = ids.end.min(lo + WINDOW);
-                let (rows, encoded) = pool.install(|| {
+                let (window, encoded) = pool.install(|| {
                     rayon::join(
-                        || (lo < hi).then(|| evaluate_window(evaluator, grid, lo..hi)).transpose(),
+                        || (lo < hi).then(|| evaluate_window(evaluator, grid, lo..hi, &layout)).transpose(),
                         || {
-                            let p: Vec<&[Row]> = pending.as_ref()?.iter().map(Vec::as_slice).collect();
-                            for s in &p {
-                                summary.add_all(s);
+                            let pieces = pending.take()?;
+                            let mut laid_out = Vec::with_capacity(pieces.len());
+                            let mut poses = 0;
+                            for p in pieces {
+                                poses += p.summary.poses;
+                                summary.merge(&p.summary);
+                                laid_out.push(p.data);
                             }
-                            Some(encoder.encode(&p))
+                            Some((poses, encoder.encode(laid_out)))
                         },
                     )
                 });
-                if let Some(p) = pending.take() {
-                    progress.inc(p.iter().map(|s| s.len() as u64).sum());
+                if let Some((poses, encoded)) = encoded {
+                    progress.inc(poses);
+                    let e = encoded?;
+                    if !e.is_empty() && tx.send(Some(e)).is_err() {
+                        // the writer failed: its error is the one to report
+                        return Ok(());
+                    }
                 }
-                if let Some(e) = encoded.transpose()?
-                    && !e.is_empty()
-                    && tx.send(Some(e)).is_err()
-                {
-                    // the writer failed: its error is the one to report
-                    return Ok(());
-                }
-                pending = rows?;
+                pending = window?;
                 if pending.is_none() {
                     break;
                 }
@@ -120,23 +123,42 @@ pub(crate) fn run(
 /// Pose ids per parallel task of a window (whole warm-start blocks).
 const PIECE: u64 = 1024;
 
-/// The rows of the pose ids `ids`, in order, evaluated in parallel (in the current pool) in
-/// pieces on warm-start block boundaries ([`Evaluator::evaluate_ids`]: the rows do not
-/// depend on the windows, the pieces or the thread count).
-pub(crate) fn evaluate_window(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<Vec<Vec<Row>>> {
+/// A piece of a window: its rows laid out for the writer, and their summary.
+pub(crate) struct Piece {
+    data: Prepared,
+    summary: Summary,
+}
+
+/// The pose ids `ids`, in order, evaluated in parallel (in the current pool) in pieces on
+/// warm-start block boundaries ([`Evaluator::evaluate_ids`]: the rows do not depend on
+/// the windows, the pieces or the thread count), each piece summarised and laid out by
+/// `layout` at once, while its rows are in cache; the rows are not kept.
+pub(crate) fn evaluate_window(
+    evaluator: &Evaluator,
+    grid: &Grid,
+    ids: Range<u64>,
+    layout: &Layout,
+) -> Result<Vec<Piece>> {
     let pieces: Vec<Range<u64>> = warm_pieces(ids, PIECE).collect();
-    let rows = pieces
+    pieces
         .into_par_iter()
         .map(|piece| {
-            let mut rows = Vec::with_capacity(usize::try_from(piece.end - piece.start).unwrap_or(0));
-            match evaluator.evaluate_ids(grid, piece.clone(), &mut rows) {
-                Ok(()) => Ok(rows),
-                Err(e) => Err(failing_pose(evaluator, grid, piece.clone())
-                    .unwrap_or_else(|| anyhow::Error::new(e).context(format!("poses {}..{}", piece.start, piece.end)))),
-            }
+            let rows = evaluate_piece(evaluator, grid, piece)?;
+            let mut summary = Summary::default();
+            summary.add_all(&rows);
+            Ok(Piece { data: layout.prepare(&rows), summary })
         })
-        .collect::<Result<Vec<Vec<Row>>>>()?;
-    Ok(rows)
+        .collect()
+}
+
+/// The rows of `ids`, with the failing pose named in an error.
+fn evaluate_piece(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<Vec<Row>> {
+    let mut rows = Vec::with_capacity(usize::try_from(ids.end - ids.start).unwrap_or(0));
+    match evaluator.evaluate_ids(grid, ids.clone(), &mut rows) {
+        Ok(()) => Ok(rows),
+        Err(e) => Err(failing_pose(evaluator, grid, ids.clone())
+            .unwrap_or_else(|| anyhow::Error::new(e).context(format!("poses {}..{}", ids.start, ids.end)))),
+    }
 }
 
 /// The first pose of `ids` that fails on its own, with its id and coordinates in the error.
@@ -151,18 +173,23 @@ fn failing_pose(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Option<a
 mod tests {
     use std::sync::{Arc, Mutex};
 
-    use stewart_vib::{FrameChoice, Platform};
+    use stewart_vib::{Column, DEFAULT_COLUMNS, FrameChoice, Platform};
 
     use super::*;
-    use crate::writer::{Encoder, Pieces, Sink};
+    use crate::writer::{Encoder, Sink};
 
-    /// Records the pose ids it is given (encoder) and whether it was finished (sink).
+    /// Records the pose ids it is given (encoder, from one-column CSV lines) and whether it
+    /// was finished (sink).
     #[derive(Clone)]
     struct Recorder(Arc<Mutex<(Vec<u64>, bool)>>);
 
     impl Encoder for Recorder {
-        fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
-            self.0.lock().unwrap().0.extend(rows.iter().flat_map(|s| s.iter()).map(|r| r.pose_id));
+        fn encode(&mut self, window: Vec<Prepared>) -> Result<Vec<Encoded>> {
+            for p in window {
+                let Prepared::Bytes(b) = p else { panic!("CSV lines expected") };
+                let text = String::from_utf8(b).unwrap();
+                self.0.lock().unwrap().0.extend(text.lines().map(|l| l.parse::<u64>().unwrap()));
+            }
             Ok(vec![Encoded::Bytes(Vec::new())])
         }
         fn flush(&mut self) -> Result<Vec<Encoded>> {
@@ -184,7 +211,8 @@ mod tests {
 
     fn recorder() -> (Log, Writer) {
         let r = Recorder(Arc::new(Mutex::new((Vec::new(), false))));
-        (r.0.clone(), (Box::new(r.clone()), Box::new(r)))
+        let log = r.0.clone();
+        (log, Writer { layout: Layout::Csv(vec![Column::PoseId]), encoder: Box::new(r.clone()), sink: Box::new(r) })
     }
 
     fn setup() -> (Evaluator, Grid, rayon::ThreadPool) {
@@ -203,7 +231,9 @@ mod tests {
         let (ids, finished) = log.lock().unwrap().clone();
         assert_eq!(ids, (3..40).collect::<Vec<_>>());
         assert!(finished);
-        assert_eq!(s.poses, 37);
+        let mut one = Summary::default();
+        one.add_all(&(3..40).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect::<Vec<_>>());
+        assert_eq!(s, one);
     }
 
     #[test]
@@ -216,24 +246,46 @@ mod tests {
         assert!(!log.lock().unwrap().1, "finish must not run after an interrupt");
     }
 
+    /// The CSV lines of a window's pieces, and their merged summary.
+    fn lines(pieces: Vec<Piece>) -> (Vec<u8>, Summary) {
+        let mut s = Summary::default();
+        let mut out = Vec::new();
+        for p in pieces {
+            s.merge(&p.summary);
+            let Prepared::Bytes(b) = p.data else { panic!("CSV lines expected") };
+            out.extend(b);
+        }
+        (out, s)
+    }
+
     #[test]
-    fn window_rows_match_sequential_evaluation() {
+    fn windows_match_one_sequential_evaluation() {
+        // every column as shortest round-trip text: equal text is equal bits
+        let layout = Layout::Csv(Column::all());
         let (e, grid, pool) = setup();
-        let rows = pool.install(|| evaluate_window(&e, &grid, 0..45)).unwrap().concat();
+        let (text, summary) = lines(pool.install(|| evaluate_window(&e, &grid, 0..45, &layout)).unwrap());
         let mut one = Vec::new();
         e.evaluate_ids(&grid, 0..45, &mut one).unwrap();
-        assert_eq!(rows, one);
+        let Prepared::Bytes(want) = layout.prepare(&one) else { unreachable!() };
+        assert_eq!(String::from_utf8(text).unwrap(), String::from_utf8(want).unwrap());
+        let mut s = Summary::default();
+        s.add_all(&one);
+        assert_eq!(summary, s);
         // the fast kernel, warm-started: windows and pieces (1024 ids) change nothing
+        let layout = Layout::Csv(DEFAULT_COLUMNS.to_vec());
         let p = Platform::default_platform();
-        let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &stewart_vib::DEFAULT_COLUMNS);
+        let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
         assert!(fast.is_fast());
         let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", &p.home).unwrap();
         let mut whole = Vec::new();
         fast.evaluate_ids(&big, 0..big.len(), &mut whole).unwrap();
-        let mut pieces = Vec::new();
+        let Prepared::Bytes(want) = layout.prepare(&whole) else { unreachable!() };
+        let mut got = Vec::new();
         for lo in (0..big.len()).step_by(777) {
-            pieces.extend(pool.install(|| evaluate_window(&fast, &big, lo..big.len().min(lo + 777))).unwrap().concat());
+            got.extend(
+                lines(pool.install(|| evaluate_window(&fast, &big, lo..big.len().min(lo + 777), &layout)).unwrap()).0,
+            );
         }
-        assert_eq!(pieces, whole);
+        assert!(got == want, "windows of 777 poses differ from one pass");
     }
 }

@@ -1,10 +1,12 @@
-//! One writer per output format, in two halves: an [`Encoder`] that turns a window of rows
-//! into bytes on the sweep's worker threads (rayon, in parallel: Parquet column by column,
-//! CSV in blocks of rows), and a [`Sink`] on its own thread that only appends those bytes
-//! to the output. Parquet: arrow-rs, zstd, no dictionaries, statistics per column chunk,
-//! footer metadata; CSV: header row, shortest round-trip floats, empty cells for nulls.
-//! The encoding of a window depends only on its rows, so the output is the same for any
-//! thread count.
+//! One writer per output format, in three parts: a [`Layout`] that lays out each piece
+//! of rows for its format inside the evaluation's tasks, while the rows are still in cache
+//! (Arrow arrays for Parquet, text for CSV); an [`Encoder`] that turns a window of such
+//! pieces into file bytes on the sweep's worker threads (Parquet column by column, in
+//! parallel); and a [`Sink`] on its own thread that only appends those bytes to the output.
+//! Parquet: arrow-rs, zstd, no dictionaries, statistics per column chunk, footer metadata;
+//! CSV: header row, shortest round-trip floats, empty cells for nulls. The output depends
+//! only on the rows, never on how they were cut into pieces or windows, so it is the same
+//! for any thread count.
 
 use std::io::Write;
 use std::sync::Arc;
@@ -12,7 +14,7 @@ use std::sync::Arc;
 use anyhow::{Context, Result};
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, UInt64Array};
 use arrow_buffer::NullBuffer;
-use arrow_schema::{DataType, Field, FieldRef, Schema, SchemaRef};
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_writer::{ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves};
 use parquet::basic::{Compression, Encoding, ZstdLevel};
@@ -30,43 +32,43 @@ const ROW_GROUP_ROWS: usize = 1 << 19;
 const ROW_GROUP_BYTES: usize = 32 << 20;
 /// zstd level 1: measured 1.3x the speed of level 3 on sweep output for a few percent of size.
 const ZSTD_LEVEL: i32 = 1;
-/// CSV rows formatted per task.
-const CSV_BLOCK: usize = 2048;
-
-/// A writer: its encoder half and its sink half.
-pub(crate) type Writer = (Box<dyn Encoder>, Box<dyn Sink>);
-
-/// A window of rows in pose-id order, in the pieces the parallel evaluation made (no copy
-/// into one vector).
-pub(crate) type Pieces<'a> = [&'a [Row]];
-
-/// The number of rows of `p`.
-pub(crate) fn count(p: &Pieces) -> usize {
-    p.iter().map(|s| s.len()).sum()
+/// A writer: how to lay out pieces of rows, the encoder and the sink.
+pub(crate) struct Writer {
+    /// Runs in the evaluation's tasks.
+    pub(crate) layout: Layout,
+    /// Runs in the pool, one window at a time.
+    pub(crate) encoder: Box<dyn Encoder>,
+    /// Runs on the writer thread.
+    pub(crate) sink: Box<dyn Sink>,
 }
 
-/// The rows of `p`, in order.
-fn each<'a>(p: &'a Pieces<'a>) -> impl Iterator<Item = &'a Row> + 'a {
-    p.iter().flat_map(|s| s.iter())
+/// How pieces of rows are laid out for a format.
+#[derive(Clone, Debug)]
+pub(crate) enum Layout {
+    /// One Arrow array per column (Parquet).
+    Arrays(Vec<Column>),
+    /// CSV lines of these columns.
+    Csv(Vec<Column>),
 }
 
-/// `p` cut after its first `n` rows.
-fn split_pieces<'a>(p: &Pieces<'a>, mut n: usize) -> (Vec<&'a [Row]>, Vec<&'a [Row]>) {
-    let (mut head, mut tail) = (Vec::new(), Vec::new());
-    for &s in p {
-        if n >= s.len() {
-            head.push(s);
-            n -= s.len();
-        } else {
-            let (a, b) = s.split_at(n);
-            if !a.is_empty() {
-                head.push(a);
+/// A piece of rows, laid out.
+pub(crate) enum Prepared {
+    /// One array per column, `rows` long.
+    Arrays { rows: usize, arrays: Vec<ArrayRef> },
+    /// CSV lines.
+    Bytes(Vec<u8>),
+}
+
+impl Layout {
+    /// Lay out `rows` (consecutive pose ids).
+    pub(crate) fn prepare(&self, rows: &[Row]) -> Prepared {
+        match self {
+            Layout::Arrays(columns) => {
+                Prepared::Arrays { rows: rows.len(), arrays: columns.iter().map(|&c| column_array(c, rows)).collect() }
             }
-            tail.push(b);
-            n = 0;
+            Layout::Csv(columns) => Prepared::Bytes(csv_lines(columns, rows)),
         }
     }
-    (head, tail)
 }
 
 /// What an [`Encoder`] hands to its [`Sink`].
@@ -77,10 +79,10 @@ pub(crate) enum Encoded {
     RowGroup(Vec<ArrowColumnChunk>),
 }
 
-/// Encodes windows of rows, in pose-id order; runs in the sweep's thread pool.
+/// Encodes windows of laid-out pieces, in pose-id order; runs in the sweep's thread pool.
 pub(crate) trait Encoder: Send {
     /// Encode a window; returns what is ready for the file (possibly nothing yet).
-    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>>;
+    fn encode(&mut self, window: Vec<Prepared>) -> Result<Vec<Encoded>>;
     /// Encode what is still buffered after the last window.
     fn flush(&mut self) -> Result<Vec<Encoded>>;
 }
@@ -140,8 +142,12 @@ fn parquet_grouped<W: Write + Send + 'static>(
     let (file, factory) = ArrowWriter::try_new(out, schema.clone(), Some(props))
         .and_then(ArrowWriter::into_serialized_writer)
         .context("could not start the Parquet file")?;
-    let encoder = ParquetEncoder { columns: columns.to_vec(), schema, factory, group: None, groups: 0, group_rows };
-    Ok((Box::new(encoder), Box::new(ParquetSink { file })))
+    let encoder = ParquetEncoder { schema, factory, group: None, groups: 0, group_rows };
+    Ok(Writer {
+        layout: Layout::Arrays(columns.to_vec()),
+        encoder: Box::new(encoder),
+        sink: Box::new(ParquetSink { file }),
+    })
 }
 
 /// The open row group of a [`ParquetEncoder`].
@@ -152,7 +158,6 @@ struct OpenGroup {
 
 /// Encodes Parquet column chunks, every column of a window in parallel.
 struct ParquetEncoder {
-    columns: Vec<Column>,
     schema: SchemaRef,
     factory: ArrowRowGroupWriterFactory,
     group: Option<OpenGroup>,
@@ -161,7 +166,44 @@ struct ParquetEncoder {
     group_rows: usize,
 }
 
+/// Rows `offset .. offset + len` of a piece's arrays.
+type Run<'a> = (&'a [ArrayRef], usize, usize);
+
 impl ParquetEncoder {
+    /// The open row group, opened if there is none.
+    fn open(&mut self) -> Result<&mut OpenGroup> {
+        if self.group.is_none() {
+            let writers = self.factory.create_column_writers(self.groups).context("could not start a row group")?;
+            self.groups += 1;
+            self.group = Some(OpenGroup { writers, rows: 0 });
+        }
+        self.group.as_mut().context("no open row group")
+    }
+
+    /// Write `runs` (in order) into the open row group, every column in parallel.
+    fn write(&mut self, runs: &[Run]) -> Result<()> {
+        let schema = self.schema.clone();
+        let group = self.open()?;
+        group
+            .writers
+            .par_iter_mut()
+            .zip(schema.fields().par_iter())
+            .enumerate()
+            .try_for_each(|(j, (w, f))| -> parquet::errors::Result<()> {
+                for &(arrays, offset, len) in runs {
+                    let a = &arrays[j];
+                    let part = if offset == 0 && len == a.len() { a.clone() } else { a.slice(offset, len) };
+                    for leaf in compute_leaves(f, &part)? {
+                        w.write(&leaf)?;
+                    }
+                }
+                Ok(())
+            })
+            .context("could not encode Parquet rows")?;
+        group.rows += runs.iter().map(|r| r.2).sum::<usize>();
+        Ok(())
+    }
+
     /// Close the open row group (its column chunks, in parallel).
     fn close_group(&mut self) -> Result<Option<Encoded>> {
         let Some(group) = self.group.take() else { return Ok(None) };
@@ -176,33 +218,30 @@ impl ParquetEncoder {
 }
 
 impl Encoder for ParquetEncoder {
-    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
+    fn encode(&mut self, window: Vec<Prepared>) -> Result<Vec<Encoded>> {
         let mut out = Vec::new();
-        let mut rest = rows.to_vec();
-        while count(&rest) > 0 {
-            if self.group.is_none() {
-                let writers = self.factory.create_column_writers(self.groups).context("could not start a row group")?;
-                self.groups += 1;
-                self.group = Some(OpenGroup { writers, rows: 0 });
+        let mut runs: Vec<Run> = Vec::new();
+        let mut in_runs = 0;
+        for p in &window {
+            let Prepared::Arrays { rows, arrays } = p else { anyhow::bail!("a Parquet file takes Arrow arrays") };
+            let mut offset = 0;
+            while offset < *rows {
+                let room = self.group_rows - self.open()?.rows - in_runs;
+                let len = room.min(rows - offset);
+                runs.push((arrays, offset, len));
+                (in_runs, offset) = (in_runs + len, offset + len);
+                if len == room {
+                    // the row group is full
+                    self.write(&runs)?;
+                    (runs, in_runs) = (Vec::new(), 0);
+                    out.extend(self.close_group()?);
+                }
             }
-            let Some(group) = self.group.as_mut() else { unreachable!("opened above") };
-            let (part, tail) = split_pieces(&rest, self.group_rows - group.rows);
-            rest = tail;
-            let fields: &[FieldRef] = self.schema.fields();
-            group
-                .writers
-                .par_iter_mut()
-                .zip(self.columns.par_iter().zip(fields.par_iter()))
-                .try_for_each(|(w, (&c, f))| -> parquet::errors::Result<()> {
-                    for leaf in compute_leaves(f, &column_array(c, &part))? {
-                        w.write(&leaf)?;
-                    }
-                    Ok(())
-                })
-                .context("could not encode Parquet rows")?;
-            group.rows += count(&part);
-            let bytes: usize = group.writers.iter().map(ArrowColumnWriter::get_estimated_total_bytes).sum();
-            if group.rows == self.group_rows || bytes >= ROW_GROUP_BYTES {
+        }
+        if !runs.is_empty() {
+            self.write(&runs)?;
+            let bytes: usize = self.open()?.writers.iter().map(ArrowColumnWriter::get_estimated_total_bytes).sum();
+            if bytes >= ROW_GROUP_BYTES {
                 out.extend(self.close_group()?);
             }
         }
@@ -256,12 +295,12 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
 /// The Arrow array of column `c` of `rows`: one typed loop per column (no per-cell
 /// dispatch on the column), and no validity buffer when nothing is null (the common case:
 /// every pose reachable).
-pub(crate) fn column_array(c: Column, rows: &Pieces) -> ArrayRef {
+pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     match c {
         Column::PoseId => Arc::new(UInt64Array::new(collect(rows, |r| r.pose_id).into(), None)),
         Column::Coord(i) => Arc::new(Float64Array::new(collect(rows, |r| r.coordinates[usize::from(i)]).into(), None)),
         Column::Leg(i) => Arc::new(Float64Array::new(collect(rows, |r| r.leg_lengths[usize::from(i)]).into(), None)),
-        Column::Reachable => Arc::new(BooleanArray::new(each(rows).map(|r| r.reachable).collect(), None)),
+        Column::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
         Column::Singular => booleans(rows, |r| analysis(r).map(|v| v.singular)),
         Column::Overdamped => booleans(rows, |r| analysis(r).map(|v| v.overdamped)),
         Column::FMin => floats(rows, |r| analysis(r).map(|v| v.f_min_hz)),
@@ -284,12 +323,8 @@ pub(crate) fn column_array(c: Column, rows: &Pieces) -> ArrayRef {
 }
 
 /// One value per row, into a vector of the right size at once.
-fn collect<T>(rows: &Pieces, get: impl Fn(&Row) -> T) -> Vec<T> {
-    let mut v = Vec::with_capacity(count(rows));
-    for s in rows {
-        v.extend(s.iter().map(&get));
-    }
-    v
+fn collect<T>(rows: &[Row], get: impl Fn(&Row) -> T) -> Vec<T> {
+    rows.iter().map(get).collect()
 }
 
 /// The analysis of a row.
@@ -298,63 +333,64 @@ fn analysis(r: &Row) -> Option<&RowValues> {
 }
 
 /// A nullable float column.
-fn floats(rows: &Pieces, get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
+fn floats(rows: &[Row], get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
     let values = collect(rows, |r| get(r).unwrap_or(0.0));
     Arc::new(Float64Array::new(values.into(), validity(rows, |r| get(r).is_some())))
 }
 
 /// A nullable boolean column.
-fn booleans(rows: &Pieces, get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
-    let values = each(rows).map(|r| get(r).unwrap_or(false)).collect();
+fn booleans(rows: &[Row], get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
+    let values = rows.iter().map(|r| get(r).unwrap_or(false)).collect();
     Arc::new(BooleanArray::new(values, validity(rows, |r| get(r).is_some())))
 }
 
 /// The validity buffer of a column, `None` when every value is there.
-fn validity(rows: &Pieces, valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
-    (!each(rows).all(&valid)).then(|| each(rows).map(valid).collect())
+fn validity(rows: &[Row], valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
+    (!rows.iter().all(&valid)).then(|| rows.iter().map(valid).collect())
 }
 
 /// A CSV writer of `columns` to `out`; writes the header row at once.
 pub(crate) fn csv<W: Write + Send + 'static>(mut out: W, columns: &[Column]) -> Result<Writer> {
     let header: Vec<String> = columns.iter().map(Column::name).collect();
     writeln!(out, "{}", header.join(",")).context("could not write the CSV header")?;
-    Ok((Box::new(CsvEncoder { columns: columns.to_vec() }), Box::new(CsvSink { out })))
+    Ok(Writer { layout: Layout::Csv(columns.to_vec()), encoder: Box::new(CsvEncoder), sink: Box::new(CsvSink { out }) })
 }
 
-/// Formats CSV lines, blocks of rows in parallel.
-struct CsvEncoder {
-    columns: Vec<Column>,
-}
-
-impl CsvEncoder {
-    fn format(&self, rows: &[Row]) -> Vec<u8> {
-        let mut s = String::with_capacity(rows.len() * 24 * self.columns.len());
-        let mut buf = zmij::Buffer::new();
-        let mut int = itoa::Buffer::new();
-        for r in rows {
-            for (i, &c) in self.columns.iter().enumerate() {
-                if i > 0 {
-                    s.push(',');
-                }
-                match r.value(c) {
-                    Value::UInt64(x) => s.push_str(int.format(x)),
-                    Value::Float64(Some(x)) => fmt_f64(x, &mut s, &mut buf),
-                    Value::Boolean(Some(b)) => s.push_str(if b { "true" } else { "false" }),
-                    Value::Float64(None) | Value::Boolean(None) => {}
-                }
+/// The CSV lines of `rows`.
+fn csv_lines(columns: &[Column], rows: &[Row]) -> Vec<u8> {
+    let mut s = String::with_capacity(rows.len() * 24 * columns.len());
+    let mut buf = zmij::Buffer::new();
+    let mut int = itoa::Buffer::new();
+    for r in rows {
+        for (i, &c) in columns.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
             }
-            s.push('\n');
+            match r.value(c) {
+                Value::UInt64(x) => s.push_str(int.format(x)),
+                Value::Float64(Some(x)) => fmt_f64(x, &mut s, &mut buf),
+                Value::Boolean(Some(b)) => s.push_str(if b { "true" } else { "false" }),
+                Value::Float64(None) | Value::Boolean(None) => {}
+            }
         }
-        s.into_bytes()
+        s.push('\n');
     }
+    s.into_bytes()
 }
+
+/// CSV needs no encoding beyond its lines.
+struct CsvEncoder;
 
 impl Encoder for CsvEncoder {
-    fn encode(&mut self, rows: &Pieces) -> Result<Vec<Encoded>> {
-        let this = &*self;
-        Ok(vec![Encoded::Bytes(
-            rows.par_iter().flat_map_iter(|s| s.chunks(CSV_BLOCK)).map(|b| this.format(b)).collect(),
-        )])
+    fn encode(&mut self, window: Vec<Prepared>) -> Result<Vec<Encoded>> {
+        let lines = window
+            .into_iter()
+            .map(|p| match p {
+                Prepared::Bytes(b) => Ok(b),
+                Prepared::Arrays { .. } => Err(anyhow::anyhow!("a CSV file takes lines")),
+            })
+            .collect::<Result<_>>()?;
+        Ok(vec![Encoded::Bytes(lines)])
     }
 
     fn flush(&mut self) -> Result<Vec<Encoded>> {
@@ -427,15 +463,17 @@ mod tests {
         }
     }
 
-    /// Everything a writer makes of `rows`, given as windows of 1, 2, 3, … rows.
+    /// Everything a writer makes of `rows`, given as windows of 1, 2, 3, … rows, each cut
+    /// into two pieces (the first possibly empty).
     fn encode_all(make: impl FnOnce(Shared) -> Result<Writer>, rows: &[Row]) -> Vec<u8> {
         let buf = Shared::default();
-        let (mut enc, mut sink) = make(buf.clone()).unwrap();
+        let Writer { layout, encoder: mut enc, mut sink } = make(buf.clone()).unwrap();
         let mut rest = rows;
         let mut n = 1;
         while !rest.is_empty() {
             let (w, tail) = rest.split_at(n.min(rest.len()));
-            for e in enc.encode(&[w]).unwrap() {
+            let (a, b) = w.split_at(w.len() / 3);
+            for e in enc.encode(vec![layout.prepare(a), layout.prepare(b)]).unwrap() {
                 sink.write(e).unwrap();
             }
             rest = tail;
@@ -515,10 +553,9 @@ mod tests {
         let cols = Column::all();
         let once = |make: &dyn Fn(Shared) -> Result<Writer>| {
             let buf = Shared::default();
-            let (mut enc, mut sink) = make(buf.clone()).unwrap();
-            let (a, b) = rows.split_at(40);
-            let (b, c) = b.split_at(0);
-            for e in enc.encode(&[a, b, c]).unwrap().into_iter().chain(enc.flush().unwrap()) {
+            let Writer { layout, encoder: mut enc, mut sink } = make(buf.clone()).unwrap();
+            let window = vec![layout.prepare(&rows)];
+            for e in enc.encode(window).unwrap().into_iter().chain(enc.flush().unwrap()) {
                 sink.write(e).unwrap();
             }
             sink.finish().unwrap();
