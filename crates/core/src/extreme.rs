@@ -216,7 +216,11 @@ fn laguerre_step(n: f64, x: f64, g: f64, h: f64, scale: f64) -> Step {
         return Step::Settled(x);
     }
     let safe = x - step;
-    if step.abs() <= 4.0 * f64::EPSILON * safe.abs() + 1e-17 * scale {
+    // settled if the step is below round-off, or, one evaluation sooner, if the least root
+    // is known to within round-off: it is in [x + |step|, x − G/H] (Laguerre's point is
+    // below it; above, with yᵢ = 1/(λᵢ − x) > 0, S₂ ≤ y₁S₁ for S₁ = Σyᵢ = −G, S₂ = Σyᵢ² = H)
+    let tol = 4.0 * f64::EPSILON * safe.abs() + 1e-17 * scale;
+    if step.abs() <= tol || -g + step * h <= tol * h {
         return Step::Settled(safe);
     }
     // round(G²/H) clamped to {1, 2}
