@@ -643,6 +643,28 @@ mod tests {
         }
     }
 
+    /// A warm start just below the root settles in two evaluations: the step from the
+    /// start, then the bracket `[x + |step|, x − G/H]` below round-off (debug builds count).
+    #[test]
+    fn close_warm_starts_settle_in_two_evaluations() {
+        let mut r = StdRng::seed_from_u64(12);
+        let mut worst = 0;
+        for _ in 0..200 {
+            let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+            let m = a * a.transpose() + Mat6::identity();
+            let (lo, hi, mm) = kernel_extremes(&m, &(-m)).unwrap();
+            reset_iteration_stats();
+            let s = [lo - 1e-6 * lo.abs(), hi + 1e-6 * hi.abs(), mm - 1e-6 * mm.abs()];
+            let (wlo, whi, wmm) = kernel_extremes_warm(&m, &(-m), s).unwrap();
+            let ok = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(hi.abs());
+            assert!(ok(wlo, lo) && ok(whi, hi) && ok(wmm, mm), "{wlo} {whi} {wmm} vs {lo} {hi} {mm}");
+            worst = worst.max(iteration_stats().lockstep_rounds);
+        }
+        if cfg!(debug_assertions) {
+            assert_eq!(worst, 2);
+        }
+    }
+
     #[test]
     fn singular_gram_matrices() {
         let mut r = StdRng::seed_from_u64(9);
