@@ -1,9 +1,10 @@
 //! The windowed parallel sweep. Pose ids are cut into windows of [`WINDOW`]; in the thread
-//! pool, window `n + 1` is evaluated while window `n` is encoded (both in parallel: poses,
-//! then columns or blocks of CSV rows), and a writer thread appends the encoded bytes to the
-//! output. At most three windows of rows are alive at once, so memory does not grow with
-//! the grid; the windows and the encoding do not depend on the thread count, so neither
-//! does the output.
+//! pool, window `n + 1` is evaluated while window `n` is encoded (both in parallel: the
+//! evaluation in pieces of [`PIECE`] poses, each summarised and laid out for the writer as
+//! soon as it is evaluated; the Parquet encoding column by column), and a writer thread
+//! appends the encoded bytes to the output. At most three windows are alive at once, laid
+//! out (their rows are not kept), so memory does not grow with the grid; the windows, the
+//! pieces and the encoding do not depend on the thread count, so neither does the output.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -121,7 +122,7 @@ pub(crate) fn run(
 }
 
 /// Pose ids per parallel task of a window (whole warm-start blocks).
-const PIECE: u64 = 1024;
+pub(crate) const PIECE: u64 = 1024;
 
 /// A piece of a window: its rows laid out for the writer, and their summary.
 pub(crate) struct Piece {

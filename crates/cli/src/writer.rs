@@ -297,9 +297,11 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
 /// every pose reachable).
 pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     match c {
-        Column::PoseId => Arc::new(UInt64Array::new(collect(rows, |r| r.pose_id).into(), None)),
-        Column::Coord(i) => Arc::new(Float64Array::new(collect(rows, |r| r.coordinates[usize::from(i)]).into(), None)),
-        Column::Leg(i) => Arc::new(Float64Array::new(collect(rows, |r| r.leg_lengths[usize::from(i)]).into(), None)),
+        Column::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
+        Column::Coord(i) => {
+            Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates[usize::from(i)])))
+        }
+        Column::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[usize::from(i)]))),
         Column::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
         Column::Singular => booleans(rows, |r| analysis(r).map(|v| v.singular)),
         Column::Overdamped => booleans(rows, |r| analysis(r).map(|v| v.overdamped)),
@@ -322,11 +324,6 @@ pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     }
 }
 
-/// One value per row, into a vector of the right size at once.
-fn collect<T>(rows: &[Row], get: impl Fn(&Row) -> T) -> Vec<T> {
-    rows.iter().map(get).collect()
-}
-
 /// The analysis of a row.
 fn analysis(r: &Row) -> Option<&RowValues> {
     r.values.as_ref()
@@ -334,7 +331,7 @@ fn analysis(r: &Row) -> Option<&RowValues> {
 
 /// A nullable float column.
 fn floats(rows: &[Row], get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
-    let values = collect(rows, |r| get(r).unwrap_or(0.0));
+    let values: Vec<f64> = rows.iter().map(|r| get(r).unwrap_or(0.0)).collect();
     Arc::new(Float64Array::new(values.into(), validity(rows, |r| get(r).is_some())))
 }
 

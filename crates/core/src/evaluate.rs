@@ -345,7 +345,7 @@ impl Evaluator {
     /// evaluated without error. A range
     /// that starts inside a block first evaluates (and discards) the block's earlier poses.
     /// The rows can therefore differ from [`Evaluator::evaluate`]'s in the last bits (both
-    /// agree with the full analysis to ~1e-12), and are bit-identical for any split of an id
+    /// agree with the full analysis to 1e-10, tested), and are bit-identical for any split of an id
     /// range into calls. Without the fast kernel this is [`Evaluator::evaluate`] per id.
     ///
     /// Errors as [`Evaluator::evaluate`]'s for an id of `ids` (then `out` is left as it

@@ -92,10 +92,10 @@ pub(crate) struct Tridiagonal {
 }
 
 /// A symmetric 6×6 matrix by its lower triangle: `[r][c]` for `c ≤ r` (the rest unread).
-pub(crate) type Lower = [[f64; N]; N];
+type Lower = [[f64; N]; N];
 
 /// The lower triangle of a symmetric matrix.
-pub(crate) fn lower(m: &Mat6) -> Lower {
+fn lower(m: &Mat6) -> Lower {
     std::array::from_fn(|r| std::array::from_fn(|c| if c <= r { m[(r, c)] } else { 0.0 }))
 }
 
@@ -458,12 +458,7 @@ pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
 /// [`kernel_extremes`]. The results agree with [`kernel_extremes`]' to within round-off,
 /// not necessarily bit for bit. (A tridiagonal that splits into blocks ignores the starts.)
 pub fn kernel_extremes_warm(a: &Mat6, m: &Mat6, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
-    kernel_extremes_lower(&lower(a), &lower(m), starts)
-}
-
-/// [`kernel_extremes_warm`] of two lower triangles.
-pub(crate) fn kernel_extremes_lower(a: &Lower, m: &Lower, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
-    let [ta, tm] = tridiagonalize_lanes(&[*a, *m]);
+    let [ta, tm] = tridiagonalize_lanes(&[lower(a), lower(m)]);
     let unsplit = |t: &Tridiagonal| t.e2[..N - 1].iter().all(|&e| e != 0.0);
     if unsplit(&ta) && unsplit(&tm) {
         let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0], [starts[0], -starts[1], starts[2]])?;

@@ -6,7 +6,7 @@
 //!   the platform joints are constants; only the base joints move (the paper's §8 remark).
 //! - `K s = μ² N s` becomes the symmetric `A = D^{-1/2} K D^{-1/2}`, no Cholesky.
 //! - The default columns need only `μ_min`, `μ_max` and the least eigenvalue of
-//!   `ξ²K − 4N`: extreme eigenvalues ([`crate::extreme_eigenvalues`]) instead of full
+//!   `ξ²K − 4N`: extreme eigenvalues ([`crate::kernel_extremes_warm`]) instead of full
 //!   solves. With proportional damping the decay rate of a mode rises with μ until
 //!   `ξμ = 2`, then falls, so the slowest decay is at `μ_min` or `μ_max`; the least damping
 //!   ratio `ξμ/2` is at `μ_min`.

@@ -142,8 +142,12 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     spec.parse::<Shard>().map_err(|e| StewartError::new_err(e.to_string()))
 }
 
-/// `rows(i..j)`: the rows of result rows `i..j`, evaluated in parallel in the current pool.
-type Rows<'a> = dyn Fn(std::ops::Range<usize>) -> stewart_vib::Result<Vec<Row>> + Sync + 'a;
+/// `rows(i..j)`: the rows of result rows `i..j` in order, in pieces, evaluated in parallel
+/// in the current pool.
+type Rows<'a> = dyn Fn(std::ops::Range<usize>) -> stewart_vib::Result<Vec<Vec<Row>>> + Sync + 'a;
+
+/// Grid ids per parallel task of `sweep`, as the CLI's (the rows do not depend on it).
+const PIECE: u64 = 1024;
 
 fn run<'py>(
     py: Python<'py>,
@@ -176,7 +180,7 @@ fn run<'py>(
                     Some(p) => p.install(work),
                     None => work(),
                 }?;
-                for r in &window {
+                for r in window.iter().flatten() {
                     table.push(r);
                 }
                 Ok(())
@@ -208,7 +212,8 @@ pub(crate) fn evaluate<'py>(
                 evaluator
                     .evaluate(i as u64, [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
             })
-            .collect()
+            .collect::<stewart_vib::Result<Vec<Row>>>()
+            .map(|rows| vec![rows])
     };
     run(py, poses.len(), &rows, &columns, threads)
 }
@@ -242,15 +247,14 @@ pub(crate) fn sweep<'py>(
     // for bit whatever the windows and threads
     let first = ids.start;
     let rows = |range: std::ops::Range<usize>| {
-        let pieces: Vec<_> = warm_pieces(first + range.start as u64..first + range.end as u64, 1024).collect();
-        let parts = pieces
+        let pieces: Vec<_> = warm_pieces(first + range.start as u64..first + range.end as u64, PIECE).collect();
+        pieces
             .into_par_iter()
             .map(|piece| {
                 let mut out = Vec::new();
                 evaluator.evaluate_ids(&grid, piece, &mut out).map(|()| out)
             })
-            .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()?;
-        Ok(parts.concat())
+            .collect()
     };
     run(py, n as usize, &rows, &columns, threads)
 }
