@@ -1,15 +1,22 @@
 //! One pose → one row of the sweep's columns (DESIGN §6). The column names, their units and
 //! their types exist here once; the CLI and the Python module only write them.
 
+#![allow(
+    clippy::inline_always,
+    reason = "generic SIMD code must inline into the body `pulp` compiles for the instruction set (lanes.rs)"
+)]
+
 use std::ops::Range;
 
 use crate::analysis::Analysis;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
 use crate::grid::{Grid, pose_from_coordinates};
-use crate::kernel::{Chain, DefaultValues, Kernel};
+use crate::kernel::{Chain, DefaultValues, Kernel, Placed};
+use crate::lanes::{F, MAX_LANES};
+use crate::math::Vec3;
 use crate::platform::Platform;
-use crate::pose::Pose;
+use pulp::WithSimd;
 
 /// Length of the aligned blocks of pose ids inside which [`Evaluator::evaluate_ids`]
 /// warm-starts each pose from the one before (ids `b·WARM_BLOCK .. (b+1)·WARM_BLOCK`).
@@ -321,13 +328,13 @@ impl Evaluator {
     /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg), evaluated on
     /// its own (cold: no warm start, see [`Evaluator::evaluate_ids`]).
     pub fn evaluate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<Row> {
-        let (pose, row) = self.locate(pose_id, coordinates)?;
+        let (placed, row) = self.locate(pose_id, coordinates)?;
         if !row.reachable {
             return Ok(row);
         }
         let values = match &self.kernel {
-            Some(k) => kernel_row_values(&k.evaluate(&pose)?),
-            None => row_values(&self.platform.analyze(&pose, self.frame)?),
+            Some(k) => kernel_row_values(&k.evaluate(&placed)?),
+            None => row_values(&self.platform.analyze(&placed.pose, self.frame)?),
         };
         Ok(Row { values: Some(values), ..row })
     }
@@ -377,57 +384,129 @@ impl Evaluator {
             }
             return Ok(());
         };
+        let before = out.len();
+        out.resize(before + (ids.end - ids.start) as usize, placeholder_row());
+        let rows = &mut out[before..];
+        let done = kernel.arch.dispatch(Blocks { ev: self, kernel, grid, ids: ids.clone(), rows: &mut *rows });
+        if done.is_err() {
+            // one pose at a time, in id order, for the first failing id's error
+            return Blocks { ev: self, kernel, grid, ids, rows }.with_simd(pulp::Scalar::new());
+        }
+        done
+    }
+
+    /// The warm-start blocks of `ids`, one per SIMD lane at a time, into `rows` (one row per
+    /// id, in order).
+    #[inline(always)]
+    fn append_blocks<S: pulp::Simd>(
+        &self,
+        s: S,
+        kernel: &Kernel,
+        grid: &Grid,
+        ids: Range<u64>,
+        rows: &mut [Row],
+    ) -> Result<()> {
+        let lanes = F::<S>::LANES as u64;
         // ids along one line of the grid: the count of its fastest-varying axis
         let line = grid.axes.iter().rev().find(|a| a.count > 1).map_or(u64::MAX, |a| a.count);
-        let mut chain = Chain::default();
-        for id in ids.start - ids.start % WARM_BLOCK..ids.end {
-            if id % WARM_BLOCK == 0 || id % line == 0 {
-                chain = Chain::default();
-            }
-            let wanted = id >= ids.start;
-            let located = self.locate(id, grid.coordinates(id));
-            let (pose, row) = match located {
-                Ok(v) => v,
-                Err(e) if wanted => return Err(e),
-                Err(_) => {
-                    chain = Chain::default();
+        let blocks = ids.start / WARM_BLOCK..ids.end.div_ceil(WARM_BLOCK);
+        let mut first = blocks.start;
+        while first < blocks.end {
+            let group = first..blocks.end.min(first + lanes);
+            first = group.end;
+            let mut chains = [Chain::default(); MAX_LANES];
+            for t in 0..WARM_BLOCK {
+                // the reachable poses of this step of each block, one per lane
+                let mut placed = [Placed::default(); MAX_LANES];
+                let mut starts = [[f64::NAN; 3]; MAX_LANES];
+                let mut found = [(0usize, 0u64); MAX_LANES];
+                let mut n = 0;
+                for (j, b) in group.clone().enumerate() {
+                    let id = b * WARM_BLOCK + t;
+                    if id >= ids.end {
+                        continue;
+                    }
+                    if id.is_multiple_of(line) {
+                        chains[j] = Chain::default();
+                    }
+                    let wanted = id >= ids.start;
+                    let (p, row) = match self.locate(id, grid.coordinates(id)) {
+                        Ok(v) => v,
+                        Err(e) if wanted => return Err(e),
+                        Err(_) => {
+                            chains[j] = Chain::default();
+                            continue;
+                        }
+                    };
+                    let reachable = row.reachable;
+                    if wanted {
+                        rows[(id - ids.start) as usize] = row;
+                    }
+                    if !reachable {
+                        chains[j] = Chain::default();
+                        continue;
+                    }
+                    placed[n] = p;
+                    starts[n] = chains[j].starts();
+                    found[n] = (j, id);
+                    n += 1;
+                }
+                if n == 0 {
                     continue;
                 }
-            };
-            if !row.reachable {
-                chain = Chain::default();
-                if wanted {
-                    out.push(row);
+                let mut values = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
+                kernel.evaluate_lanes(s, &placed[..n], &starts[..n], &mut values)?;
+                for (&(j, id), (v, raw)) in found[..n].iter().zip(&values) {
+                    chains[j].push(*raw);
+                    if id >= ids.start {
+                        rows[(id - ids.start) as usize].values = Some(kernel_row_values(v));
+                    }
                 }
-                continue;
-            }
-            // an error empties the chain
-            match kernel.evaluate_chained(&pose, &mut chain) {
-                Ok(v) if wanted => out.push(Row { values: Some(kernel_row_values(&v)), ..row }),
-                Err(e) if wanted => return Err(e),
-                _ => {}
             }
         }
         Ok(())
     }
 
-    /// The pose, its leg lengths and reachability: a row without values.
-    fn locate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<(Pose, Row)> {
+    /// The pose, its legs and reachability: a row without values.
+    fn locate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<(Placed, Row)> {
         for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
             if !v.is_finite() {
                 return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
             }
         }
         let pose = pose_from_coordinates(&coordinates);
+        let mut legs = [Vec3::zeros(); 6];
         let mut leg_lengths = [0.0; 6];
         let mut reachable = true;
         for i in 0..6 {
-            let l = (pose.transform_point(&self.platform.platform_joints[i]) - self.platform.base_joints[i]).norm();
-            leg_lengths[i] = l;
-            reachable &= self.platform.legs.in_stroke(l);
+            legs[i] = pose.transform_point(&self.platform.platform_joints[i]) - self.platform.base_joints[i];
+            leg_lengths[i] = legs[i].norm();
+            reachable &= self.platform.legs.in_stroke(leg_lengths[i]);
         }
-        Ok((pose, Row { pose_id, coordinates, leg_lengths, reachable, values: None }))
+        Ok((Placed { pose, legs }, Row { pose_id, coordinates, leg_lengths, reachable, values: None }))
     }
+}
+
+/// [`Evaluator::append_blocks`] for [`pulp::Arch::dispatch`].
+struct Blocks<'a> {
+    ev: &'a Evaluator,
+    kernel: &'a Kernel,
+    grid: &'a Grid,
+    ids: Range<u64>,
+    rows: &'a mut [Row],
+}
+
+impl pulp::WithSimd for Blocks<'_> {
+    type Output = Result<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, s: S) -> Result<()> {
+        self.ev.append_blocks(s, self.kernel, self.grid, self.ids, self.rows)
+    }
+}
+
+fn placeholder_row() -> Row {
+    Row { pose_id: 0, coordinates: [0.0; 6], leg_lengths: [0.0; 6], reachable: false, values: None }
 }
 
 /// The analysis columns from the fast kernel's values.

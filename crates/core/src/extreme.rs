@@ -20,6 +20,14 @@
 //! spectrum converges monotonically to the least root, a start changes the number of
 //! steps, never the root (to within round-off).
 
+#![allow(
+    clippy::inline_always,
+    reason = "generic SIMD code must inline into the body `pulp` compiles for the instruction set (lanes.rs)"
+)]
+
+use pulp::{Scalar, Simd};
+
+use crate::lanes::{F, M, MAX_LANES};
 use crate::math::Mat6;
 
 /// Counts of the extreme-eigenvalue iterations on this thread (debug builds only: with
@@ -91,105 +99,172 @@ pub(crate) struct Tridiagonal {
     e: [f64; N],
 }
 
-/// A symmetric 6×6 matrix by its lower triangle: `[r][c]` for `c ≤ r` (the rest unread).
-type Lower = [[f64; N]; N];
+/// A symmetric 6×6 matrix per lane by its lower triangle: `[r][c]` for `c ≤ r` (the rest
+/// unread).
+pub(crate) type Lower<S> = [[F<S>; N]; N];
 
-/// The lower triangle of a symmetric matrix.
-fn lower(m: &Mat6) -> Lower {
-    std::array::from_fn(|r| std::array::from_fn(|c| if c <= r { m[(r, c)] } else { 0.0 }))
+/// The lower triangle of a symmetric matrix, in every lane.
+#[inline(always)]
+pub(crate) fn lower<S: Simd>(s: S, m: &Mat6) -> Lower<S> {
+    std::array::from_fn(|r| std::array::from_fn(|c| F::splat(s, if c <= r { m[(r, c)] } else { 0.0 })))
+}
+
+/// The full symmetric matrix of lane `j` from its lower triangle.
+#[inline(always)]
+pub(crate) fn lane_matrix<S: Simd>(m: &Lower<S>, j: usize) -> Mat6 {
+    let rows: [[[f64; MAX_LANES]; N]; N] = m.map(|r| r.map(F::store));
+    Mat6::from_fn(|r, c| rows[r.max(c)][r.min(c)][j])
+}
+
+/// A tridiagonal per lane (as [`Tridiagonal`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Tridiagonals<S: Simd> {
+    d: [F<S>; N],
+    e2: [F<S>; N],
+    e: [F<S>; N],
+}
+
+impl<S: Simd> Tridiagonals<S> {
+    /// Lane `j`.
+    #[inline(always)]
+    fn lane(&self, j: usize) -> Tridiagonal {
+        let get = |v: &[F<S>; N]| v.map(|x| x.store()[j]);
+        Tridiagonal { d: get(&self.d), e2: get(&self.e2), e: get(&self.e) }
+    }
+
+    /// Where no off-diagonal is negligible (see [`tridiagonalize`]).
+    #[inline(always)]
+    fn unsplit(&self) -> M<S> {
+        let zero = F::splat(self.d[0].simd(), 0.0);
+        let mut split = self.e2[0].le(zero);
+        for k in 1..N - 1 {
+            split = split | self.e2[k].le(zero);
+        }
+        !split
+    }
+
+    /// [`Tridiagonal::norm_bound`], per lane.
+    #[inline(always)]
+    fn norm_bound(&self) -> F<S> {
+        let zero = F::splat(self.d[0].simd(), 0.0);
+        let mut s = zero;
+        for k in 0..N {
+            let l = if k > 0 { self.e[k - 1].abs() } else { zero };
+            s = s.max(self.d[k].abs() + l + self.e[k].abs());
+        }
+        s
+    }
+
+    /// [`Tridiagonal::gershgorin_below`] of the whole matrix, per lane.
+    #[inline(always)]
+    fn gershgorin_below(&self, sign: f64, scale: F<S>) -> F<S> {
+        let zero = F::splat(self.d[0].simd(), 0.0);
+        let mut x = F::splat(self.d[0].simd(), f64::INFINITY);
+        for k in 0..N {
+            let l = if k > 0 { self.e[k - 1].abs() } else { zero };
+            let r = if k + 1 < N { self.e[k].abs() } else { zero };
+            x = x.min(self.d[k] * sign - l - r);
+        }
+        x - scale * 1e-12 - f64::MIN_POSITIVE
+    }
 }
 
 /// Householder reduction `QᵀMQ = T` (values only). Reads the lower triangle.
 pub(crate) fn tridiagonalize(m: &Mat6) -> Tridiagonal {
-    let [t] = tridiagonalize_lanes(&[lower(m)]);
-    t
+    let s = Scalar::new();
+    let [t] = tridiagonalize_lanes(s, [lower(s, m)]);
+    t.lane(0)
 }
 
-/// [`tridiagonalize`] of `L` matrices at once, each step of the `L` reductions interleaved
-/// so that their chains (a square root and a division per column) overlap. Works on the
-/// lower triangles only: the symmetric rank-two updates touch half the entries.
-pub(crate) fn tridiagonalize_lanes<const L: usize>(a: &[Lower; L]) -> [Tridiagonal; L] {
-    let mut a = *a;
-    let mut d = [[0.0; N]; L];
-    let mut e = [[0.0; N]; L];
+/// [`tridiagonalize`] of every lane of `L` matrices at once, each step of the `L`
+/// reductions interleaved so that their chains (a square root and a division per column)
+/// overlap. Works on the lower triangles only: the symmetric rank-two updates touch half
+/// the entries. Branch-free, so that lanes are independent.
+#[inline(always)]
+pub(crate) fn tridiagonalize_lanes<S: Simd, const L: usize>(s: S, a: [Lower<S>; L]) -> [Tridiagonals<S>; L] {
+    let mut a = a;
+    let zero = F::splat(s, 0.0);
+    let mut d = [[zero; N]; L];
+    let mut e = [[zero; N]; L];
     // one call per column with a constant `K`, so that every loop has constant bounds and
     // is unrolled (measured: a third of the instructions of the loop over k)
-    reflect::<0, L>(&mut a, &mut d, &mut e);
-    reflect::<1, L>(&mut a, &mut d, &mut e);
-    reflect::<2, L>(&mut a, &mut d, &mut e);
-    reflect::<3, L>(&mut a, &mut d, &mut e);
+    reflect::<S, 0, L>(s, &mut a, &mut d, &mut e);
+    reflect::<S, 1, L>(s, &mut a, &mut d, &mut e);
+    reflect::<S, 2, L>(s, &mut a, &mut d, &mut e);
+    reflect::<S, 3, L>(s, &mut a, &mut d, &mut e);
     std::array::from_fn(|l| {
         let (mut d, mut e, a) = (d[l], e[l], &a[l]);
         d[N - 2] = a[N - 2][N - 2];
         d[N - 1] = a[N - 1][N - 1];
         e[N - 2] = a[N - 1][N - 2];
-        e[N - 1] = 0.0;
-        let mut e2 = [0.0; N];
+        e[N - 1] = zero;
+        let mut e2 = [zero; N];
         for k in 0..N - 1 {
             // split where the coupling is negligible against its neighbours
-            e2[k] = if e[k].abs() <= f64::EPSILON * (d[k].abs() + d[k + 1].abs()) { 0.0 } else { e[k] * e[k] };
+            let negligible = e[k].abs().le((d[k].abs() + d[k + 1].abs()) * f64::EPSILON);
+            e2[k] = M::select(negligible, zero, e[k] * e[k]);
         }
-        Tridiagonal { d, e2, e }
+        Tridiagonals { d, e2, e }
     })
 }
 
 /// Householder step `K` of each lane: reflect column `K` below the diagonal onto `e[K]·e₁`
-/// (lower triangles).
-#[inline]
-fn reflect<const K: usize, const L: usize>(a: &mut [Lower; L], d: &mut [[f64; N]; L], e: &mut [[f64; N]; L]) {
+/// (lower triangles). Where the column is already reduced the reflection is the identity
+/// (`β = 0`).
+#[inline(always)]
+fn reflect<S: Simd, const K: usize, const L: usize>(
+    s: S,
+    a: &mut [Lower<S>; L],
+    d: &mut [[F<S>; N]; L],
+    e: &mut [[F<S>; N]; L],
+) {
+    let zero = F::splat(s, 0.0);
     // `A₂₂ v` from the lower triangle
-    let sym = |a: &Lower, i: usize, j: usize| if j <= i { a[i][j] } else { a[j][i] };
-    let mut skip = [false; L];
-    let mut v = [[0.0; N]; L];
-    let mut beta = [0.0; L];
+    let sym = |a: &Lower<S>, i: usize, j: usize| if j <= i { a[i][j] } else { a[j][i] };
+    let mut v = [[zero; N]; L];
+    let mut beta = [zero; L];
     for l in 0..L {
         let a = &a[l];
-        let mut tail2 = 0.0;
+        let mut tail2 = zero;
         for i in K + 2..N {
-            tail2 += a[i][K] * a[i][K];
+            tail2 = tail2 + a[i][K] * a[i][K];
         }
         let x0 = a[K + 1][K];
         d[l][K] = a[K][K];
         let norm2 = tail2 + x0 * x0;
-        if tail2 <= f64::MIN_POSITIVE {
-            e[l][K] = x0;
-            skip[l] = true;
-            continue;
-        }
-        let alpha = if x0 > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
+        let reduced = tail2.le(F::splat(s, f64::MIN_POSITIVE));
+        let norm = norm2.sqrt();
+        let alpha = M::select(x0.gt(zero), -norm, norm);
         for i in K + 1..N {
             v[l][i] = a[i][K];
         }
-        v[l][K + 1] -= alpha;
+        v[l][K + 1] = v[l][K + 1] - alpha;
         let vtv = tail2 + v[l][K + 1] * v[l][K + 1];
-        beta[l] = 2.0 / vtv;
-        e[l][K] = alpha;
+        beta[l] = M::select(reduced, zero, F::splat(s, 2.0) / vtv);
+        e[l][K] = M::select(reduced, x0, alpha);
     }
     for l in 0..L {
-        if skip[l] {
-            continue;
-        }
         let (a, v) = (&mut a[l], &v[l]);
         // p = beta · A₂₂ v, then p − (beta vᵀp/2) v
-        let mut p = [0.0; N];
+        let mut p = [zero; N];
         for i in K + 1..N {
-            let mut s = 0.0;
+            let mut acc = zero;
             for j in K + 1..N {
-                s += sym(a, i, j) * v[j];
+                acc = acc + sym(a, i, j) * v[j];
             }
-            p[i] = beta[l] * s;
+            p[i] = beta[l] * acc;
         }
-        let mut vp = 0.0;
+        let mut vp = zero;
         for i in K + 1..N {
-            vp += v[i] * p[i];
+            vp = vp + v[i] * p[i];
         }
-        let kk = 0.5 * beta[l] * vp;
+        let kk = beta[l] * vp * 0.5;
         for i in K + 1..N {
-            p[i] -= kk * v[i];
+            p[i] = p[i] - kk * v[i];
         }
         for i in K + 1..N {
             for j in K + 1..=i {
-                a[i][j] -= v[i] * p[j] + p[i] * v[j];
+                a[i][j] = a[i][j] - (v[i] * p[j] + p[i] * v[j]);
             }
         }
     }
@@ -205,27 +280,51 @@ enum Step {
     Next { safe: f64, pair: Option<f64> },
 }
 
-/// One Laguerre step. Far from a pair of close roots (the symmetric platforms' modes come
-/// in pairs) `G²/H ≈ 2` and the plain step only shrinks the distance by a constant factor;
-/// the step for a double root jumps to the pair. (Larger multiplicities overshoot more
-/// often than they help: measured.)
+/// [`laguerre_steps`] of one lane.
 fn laguerre_step(n: f64, x: f64, g: f64, h: f64, scale: f64) -> Step {
-    let spread = (n * h - g * g).max(0.0);
-    let step = n / (g - ((n - 1.0) * spread).sqrt());
-    if !step.is_finite() {
-        return Step::Settled(x);
+    let s = Scalar::new();
+    let st = laguerre_steps(s, n, F::splat(s, x), F::splat(s, g), F::splat(s, h), F::splat(s, scale));
+    let one = |v: F<Scalar>| v.store()[0];
+    if st.settled.lanes()[0] {
+        Step::Settled(one(st.value))
+    } else {
+        Step::Next { safe: one(st.safe), pair: st.pair.lanes()[0].then(|| one(st.pair_point)) }
     }
+}
+
+/// A [`Step`] per lane.
+struct Steps<S: Simd> {
+    /// Where the step was below round-off; the root is then `value`.
+    settled: M<S>,
+    value: F<S>,
+    /// Laguerre's point.
+    safe: F<S>,
+    /// Where the double-root step `pair_point` is proposed.
+    pair: M<S>,
+    pair_point: F<S>,
+}
+
+/// One Laguerre step per lane. Far from a pair of close roots (the symmetric platforms'
+/// modes come in pairs) `G²/H ≈ 2` and the plain step only shrinks the distance by a
+/// constant factor; the step for a double root jumps to the pair. (Larger multiplicities
+/// overshoot more often than they help: measured.)
+#[inline(always)]
+fn laguerre_steps<S: Simd>(s: S, n: f64, x: F<S>, g: F<S>, h: F<S>, scale: F<S>) -> Steps<S> {
+    let zero = F::splat(s, 0.0);
+    let spread = h * n - g * g;
+    let spread = M::select(spread.gt(zero), spread, zero);
+    let step = F::splat(s, n) / (g - (spread * (n - 1.0)).sqrt());
+    let finite = step.is_finite();
     let safe = x - step;
     // settled if the step is below round-off, or, one evaluation sooner, if the least root
     // is known to within round-off: it is in [x + |step|, x − G/H] (Laguerre's point is
     // below it; above, with yᵢ = 1/(λᵢ − x) > 0, S₂ ≤ y₁S₁ for S₁ = Σyᵢ = −G, S₂ = Σyᵢ² = H)
-    let tol = 4.0 * f64::EPSILON * safe.abs() + 1e-17 * scale;
-    if step.abs() <= tol || -g + step * h <= tol * h {
-        return Step::Settled(safe);
-    }
+    let tol = safe.abs() * (4.0 * f64::EPSILON) + scale * 1e-17;
+    let settled = !finite | step.abs().le(tol) | (step * h - g).le(tol * h);
     // round(G²/H) clamped to {1, 2}
-    let pair = (g * g >= 2.5 * h).then(|| x - n / (g - ((n - 2.0) / 2.0 * spread).sqrt())).filter(|&xm| xm > safe);
-    Step::Next { safe, pair }
+    let pair_point = x - F::splat(s, n) / (g - (spread * ((n - 2.0) / 2.0)).sqrt());
+    let pair = (g * g).ge(h * 2.5) & pair_point.gt(safe);
+    Steps { settled, value: M::select(finite, safe, x), safe, pair, pair_point }
 }
 
 impl Tridiagonal {
@@ -340,106 +439,155 @@ pub fn min_eigenvalue(m: &Mat6) -> Option<f64> {
     tridiagonalize(m).extreme(1.0)
 }
 
-/// One lane of [`lockstep_min`]: where the iteration stands.
-#[derive(Clone, Copy)]
-enum Lane {
-    /// Evaluating `cand`; `safe` is the plain Laguerre point to fall back on when `cand`
-    /// was a double-root step that passed the root.
-    Trying { cand: f64, safe: Option<f64> },
-    /// Settled.
-    Done(f64),
-}
-
-/// The least eigenvalue of `signs[l]·tₗ` for `L` unsplit tridiagonals at once: the same
-/// iteration as [`Tridiagonal::extreme`], with the `L` pivot recurrences (independent
-/// chains of divisions) interleaved in one loop so that their latencies overlap.
+/// The least eigenvalue of `signs[l]·tₗ` for every lane of `L` unsplit tridiagonals at
+/// once: the iteration of [`Tridiagonal::extreme`], with the `L` pivot recurrences
+/// (independent chains of divisions) interleaved in one loop so that their latencies
+/// overlap, and every lane following its own steps (selects, no branches per lane).
 ///
-/// `starts[l]` is a warm start for lane `l` (a point believed to be just below the least
+/// `starts[l]` is a warm start per lane (a point believed to be just below the least
 /// eigenvalue of `signs[l]·tₗ`): used if it is finite, above the Gershgorin bound, and its
 /// Sturm pivots are all positive; otherwise the lane starts from the Gershgorin bound.
-fn lockstep_min<const L: usize>(ts: [&Tridiagonal; L], signs: [f64; L], starts: [f64; L]) -> Option<[f64; L]> {
+/// Only the `live` lanes are iterated. Returns the eigenvalues and the lanes where all `L`
+/// settled (live lanes only).
+#[inline(always)]
+fn lockstep_min<S: Simd, const L: usize>(
+    s: S,
+    ts: [&Tridiagonals<S>; L],
+    signs: [f64; L],
+    starts: [F<S>; L],
+    live: M<S>,
+) -> ([F<S>; L], M<S>) {
     let n = N as f64;
-    let scale: [f64; L] = std::array::from_fn(|l| ts[l].norm_bound());
-    let cold: [f64; L] = std::array::from_fn(|l| ts[l].gershgorin_below(0, N, signs[l], scale[l]));
-    let warm: [bool; L] = std::array::from_fn(|l| starts[l].is_finite() && starts[l] > cold[l]);
+    let zero = F::splat(s, 0.0);
+    let scale: [F<S>; L] = std::array::from_fn(|l| ts[l].norm_bound());
+    let cold: [F<S>; L] = std::array::from_fn(|l| ts[l].gershgorin_below(signs[l], scale[l]));
+    let warm: [M<S>; L] = std::array::from_fn(|l| starts[l].is_finite() & starts[l].gt(cold[l]));
     // a rejected warm start falls back on the Gershgorin start, as a passed pair step does
-    // on the plain step
-    let mut lanes: [Lane; L] = std::array::from_fn(|l| {
-        if warm[l] {
-            Lane::Trying { cand: starts[l], safe: Some(cold[l]) }
-        } else {
-            Lane::Trying { cand: cold[l], safe: None }
-        }
-    });
-    count(|s| s.eigenvalues += L as u64);
+    // on the plain step: `cand` is evaluated, `safe` (where `has_safe`) is the fallback
+    let mut cand: [F<S>; L] = std::array::from_fn(|l| M::select(warm[l], starts[l], cold[l]));
+    let mut safe = cold;
+    let mut has_safe = warm;
+    let mut done = [!live; L];
+    let mut x = [zero; L];
+    count(|c| c.eigenvalues += (L * count_lanes(live)) as u64);
     for round in 0..200 {
-        if lanes.iter().all(|l| matches!(l, Lane::Done(_))) {
+        let active: [M<S>; L] = done.map(|d| !d);
+        if !active.iter().any(|a| a.any()) {
             break;
         }
-        count(|s| {
-            s.lockstep_rounds += 1;
-            s.evaluations += lanes.iter().filter(|l| matches!(l, Lane::Trying { .. })).count() as u64;
+        count(|c| {
+            c.lockstep_rounds += 1;
+            c.evaluations += active.iter().map(|&a| count_lanes(a) as u64).sum::<u64>();
         });
         // evaluate every lane's candidate, the recurrences interleaved
-        let xs: [f64; L] = std::array::from_fn(|l| match lanes[l] {
-            Lane::Trying { cand, .. } => cand,
-            Lane::Done(v) => v - scale[l], // harmless work, discarded
-        });
-        let mut q: [f64; L] = std::array::from_fn(|l| signs[l] * ts[l].d[0] - xs[l]);
-        let mut ok: [bool; L] = std::array::from_fn(|l| q[l] > 0.0);
-        let mut q1 = [-1.0f64; L];
-        let mut q2 = [0.0f64; L];
-        let mut r: [f64; L] = std::array::from_fn(|l| 1.0 / q[l]);
-        let mut g: [f64; L] = std::array::from_fn(|l| q1[l] * r[l]);
-        let mut h: [f64; L] = std::array::from_fn(|l| g[l] * g[l]);
+        let mut q: [F<S>; L] = std::array::from_fn(|l| ts[l].d[0] * signs[l] - cand[l]);
+        let mut ok: [M<S>; L] = std::array::from_fn(|l| q[l].gt(zero));
+        let mut q1 = [F::splat(s, -1.0); L];
+        let mut q2 = [zero; L];
+        let mut r: [F<S>; L] = q.map(|q| F::splat(s, 1.0) / q);
+        let mut g: [F<S>; L] = std::array::from_fn(|l| q1[l] * r[l]);
+        let mut h: [F<S>; L] = g.map(|g| g * g);
         for k in 1..N {
             for l in 0..L {
                 let b2 = ts[l].e2[k - 1];
                 let r2 = r[l] * r[l];
-                let nq2 = b2 * r2 * (q2[l] - 2.0 * q1[l] * q1[l] * r[l]);
-                q1[l] = -1.0 + b2 * q1[l] * r2;
+                let nq2 = b2 * r2 * (q2[l] - q1[l] * q1[l] * r[l] * 2.0);
+                q1[l] = b2 * q1[l] * r2 - 1.0;
                 q2[l] = nq2;
-                q[l] = signs[l] * ts[l].d[k] - xs[l] - b2 * r[l];
-                ok[l] &= q[l] > 0.0;
-                r[l] = 1.0 / q[l];
+                q[l] = ts[l].d[k] * signs[l] - cand[l] - b2 * r[l];
+                ok[l] = ok[l] & q[l].gt(zero);
+                r[l] = F::splat(s, 1.0) / q[l];
                 let gk = q1[l] * r[l];
-                g[l] += gk;
-                h[l] += gk * gk - q2[l] * r[l];
+                g[l] = g[l] + gk;
+                h[l] = h[l] + (gk * gk - q2[l] * r[l]);
             }
         }
         for l in 0..L {
-            let Lane::Trying { cand, safe } = lanes[l] else { continue };
-            count(|s| {
-                if round == 0 && warm[l] {
-                    if ok[l] { s.warm_accepted += 1 } else { s.warm_rejected += 1 }
+            count(|c| {
+                if round == 0 {
+                    c.warm_accepted += count_lanes(active[l] & warm[l] & ok[l]) as u64;
+                    c.warm_rejected += count_lanes(active[l] & warm[l] & !ok[l]) as u64;
                 }
             });
-            if !ok[l] {
-                lanes[l] = match safe {
-                    // the double-root step (or the warm start) passed the root: take the
-                    // plain step (or the Gershgorin start) instead
-                    Some(s) => Lane::Trying { cand: s, safe: None },
-                    // the plain step can only pass it by round-off: settled
-                    None => Lane::Done(cand),
-                };
-                continue;
-            }
-            lanes[l] = match laguerre_step(n, cand, g[l], h[l], scale[l]) {
-                Step::Settled(v) => Lane::Done(v),
-                Step::Next { safe, pair: Some(xm) } => Lane::Trying { cand: xm, safe: Some(safe) },
-                Step::Next { safe, pair: None } => Lane::Trying { cand: safe, safe: None },
-            };
+            let bad = active[l] & !ok[l];
+            // the double-root step (or the warm start) passed the root: take the plain step
+            // (or the Gershgorin start) instead
+            let back = bad & has_safe[l];
+            // the plain step can only pass it by round-off: settled
+            let stop = bad & !has_safe[l];
+            let st = laguerre_steps(s, n, cand[l], g[l], h[l], scale[l]);
+            let good = active[l] & ok[l];
+            let settled = good & st.settled;
+            let pair = good & !st.settled & st.pair;
+            x[l] = M::select(stop, cand[l], M::select(settled, st.value, x[l]));
+            done[l] = done[l] | stop | settled;
+            let next = M::select(back, safe[l], M::select(pair, st.pair_point, st.safe));
+            cand[l] = M::select(active[l], next, cand[l]);
+            safe[l] = M::select(pair, st.safe, safe[l]);
+            has_safe[l] = pair | (has_safe[l] & !active[l]);
         }
     }
-    let mut out = [0.0; L];
-    for l in 0..L {
-        let Lane::Done(v) = lanes[l] else {
-            count(|s| s.unsettled += 1);
-            return None;
-        };
-        out[l] = v;
+    let mut settled = live;
+    for d in done {
+        settled = settled & d;
     }
-    Some(out)
+    count(|c| c.unsettled += count_lanes(live & !settled) as u64);
+    (x, settled)
+}
+
+/// The number of lanes where `m` holds.
+#[inline(always)]
+#[cfg_attr(not(debug_assertions), allow(dead_code))]
+fn count_lanes<S: Simd>(m: M<S>) -> usize {
+    m.lanes().iter().filter(|&&b| b).count()
+}
+
+/// What [`kernel_lanes`] found in each lane.
+pub(crate) struct KernelLanes<S: Simd> {
+    ta: Tridiagonals<S>,
+    tm: Tridiagonals<S>,
+    /// `[λ_min(A), −λ_max(A), λ_min(M)]` where `settled`.
+    x: [F<S>; 3],
+    settled: M<S>,
+    unsplit: M<S>,
+}
+
+/// [`kernel_extremes_warm`] of every lane: the tridiagonal forms and the iterations of the
+/// unsplit ones (of the `live` lanes); [`KernelLanes::extremes`] finishes the others.
+#[inline(always)]
+pub(crate) fn kernel_lanes<S: Simd>(s: S, a: Lower<S>, m: Lower<S>, starts: [F<S>; 3], live: M<S>) -> KernelLanes<S> {
+    let [ta, tm] = tridiagonalize_lanes(s, [a, m]);
+    let unsplit = ta.unsplit() & tm.unsplit();
+    let (x, settled) =
+        lockstep_min(s, [&ta, &ta, &tm], [1.0, -1.0, 1.0], [starts[0], -starts[1], starts[2]], live & unsplit);
+    KernelLanes { ta, tm, x, settled, unsplit }
+}
+
+impl<S: Simd> KernelLanes<S> {
+    /// `(λ_min(a), λ_max(a), λ_min(m))` of the first `n` lanes; `None` where an iteration
+    /// did not settle (the caller then uses a full solver). A tridiagonal that splits into
+    /// blocks is iterated block by block, from the Gershgorin bounds.
+    #[inline(always)]
+    pub(crate) fn extremes(&self, n: usize) -> [Option<(f64, f64, f64)>; MAX_LANES] {
+        let x = self.x.map(F::store);
+        let (settled, unsplit) = (self.settled.lanes(), self.unsplit.lanes());
+        std::array::from_fn(|j| {
+            if j >= n {
+                None
+            } else if settled[j] {
+                Some((x[0][j], -x[1][j], x[2][j]))
+            } else if unsplit[j] {
+                None
+            } else {
+                split_extremes(&self.ta.lane(j), &self.tm.lane(j))
+            }
+        })
+    }
+}
+
+/// The extremes of two tridiagonals of which one splits (not inlined: rare).
+fn split_extremes(ta: &Tridiagonal, tm: &Tridiagonal) -> Option<(f64, f64, f64)> {
+    Some((ta.extreme(1.0)?, -ta.extreme(-1.0)?, tm.extreme(1.0)?))
 }
 
 /// `(λ_min(a), λ_max(a), λ_min(m))` of two symmetric 6×6 matrices (lower triangles read):
@@ -457,15 +605,12 @@ pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
 /// not finite, is harmless: that iteration starts from its Gershgorin bound, as in
 /// [`kernel_extremes`]. The results agree with [`kernel_extremes`]' to within round-off,
 /// not necessarily bit for bit. (A tridiagonal that splits into blocks ignores the starts.)
+/// The sweep runs the same code over several poses at once (one per SIMD lane), with the
+/// same results bit for bit.
 pub fn kernel_extremes_warm(a: &Mat6, m: &Mat6, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
-    let [ta, tm] = tridiagonalize_lanes(&[lower(a), lower(m)]);
-    let unsplit = |t: &Tridiagonal| t.e2[..N - 1].iter().all(|&e| e != 0.0);
-    if unsplit(&ta) && unsplit(&tm) {
-        let [lo, hi, mm] = lockstep_min([&ta, &ta, &tm], [1.0, -1.0, 1.0], [starts[0], -starts[1], starts[2]])?;
-        Some((lo, -hi, mm))
-    } else {
-        Some((ta.extreme(1.0)?, -ta.extreme(-1.0)?, tm.extreme(1.0)?))
-    }
+    let s = Scalar::new();
+    let k = kernel_lanes(s, lower(s, a), lower(s, m), starts.map(|x| F::splat(s, x)), M::splat(s, true));
+    k.extremes(1)[0]
 }
 
 #[cfg(test)]
@@ -547,8 +692,25 @@ mod tests {
         }
     }
 
+    /// Lane `j` of a matrix per lane from `ms[j]`.
+    fn pack<S: Simd>(s: S, ms: &[Mat6]) -> Lower<S> {
+        std::array::from_fn(|r| std::array::from_fn(|c| F::load(s, &std::array::from_fn(|j| ms[j % ms.len()][(r, c)]))))
+    }
+
+    /// Two matrices per lane reduced at once, each lane's tridiagonals.
+    struct Reduce<'a>(&'a [Mat6], &'a [Mat6]);
+
+    impl pulp::WithSimd for Reduce<'_> {
+        type Output = Vec<(Tridiagonal, Tridiagonal)>;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, s: S) -> Self::Output {
+            let [ta, tb] = tridiagonalize_lanes(s, [pack(s, self.0), pack(s, self.1)]);
+            (0..F::<S>::LANES).map(|j| (ta.lane(j), tb.lane(j))).collect()
+        }
+    }
+
     /// The tridiagonal form has the matrix's eigenvalues (nalgebra on both), and reducing
-    /// two matrices in lanes gives each one's reduction bit for bit.
+    /// matrices in SIMD lanes, two at a time, gives each one's scalar reduction bit for bit.
     #[test]
     fn tridiagonal_form_keeps_the_eigenvalues() {
         let mut r = StdRng::seed_from_u64(11);
@@ -557,27 +719,105 @@ mod tests {
             v.sort_by(f64::total_cmp);
             v
         };
-        for i in 0..500 {
-            let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
-            let b = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
-            let (s, t) = if i % 2 == 0 {
-                (a + a.transpose(), b * b.transpose())
-            } else {
-                (a * a.transpose(), b + b.transpose())
-            };
-            let [ts, tt] = tridiagonalize_lanes(&[lower(&s), lower(&t)]);
-            for (m, tri) in [(&s, &ts), (&t, &tt)] {
-                let alone = tridiagonalize(m);
-                assert_eq!((alone.d, alone.e, alone.e2), (tri.d, tri.e, tri.e2), "lanes vs alone");
-                let rebuilt = Mat6::from_fn(|i, j| match i.abs_diff(j) {
-                    0 => tri.d[i],
-                    1 => tri.e[i.min(j)],
-                    _ => 0.0,
-                });
-                let (want, got) = (sorted(m), sorted(&rebuilt));
-                let norm = want[0].abs().max(want[5].abs());
-                for k in 0..N {
-                    assert!((want[k] - got[k]).abs() <= 1e-13 * norm, "{i}: eigenvalue {k}: {} vs {}", got[k], want[k]);
+        let bits = |t: &Tridiagonal| [t.d, t.e, t.e2].map(|v| v.map(f64::to_bits));
+        for i in 0..100 {
+            let (mut ss, mut ts) = (Vec::new(), Vec::new());
+            for j in 0..MAX_LANES {
+                let a = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+                let b = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+                let (s, t) = if (i + j) % 2 == 0 {
+                    (a + a.transpose(), b * b.transpose())
+                } else {
+                    (a * a.transpose(), b + b.transpose())
+                };
+                // reduced columns (and diagonal matrices) take the identity reflection
+                let t = if j == 3 {
+                    Mat6::from_fn(|r, c| if r.abs_diff(c) <= 1 { t[(r.max(c), r.min(c))] } else { 0.0 })
+                } else {
+                    t
+                };
+                ss.push(s);
+                ts.push(if j == 5 { Mat6::from_diagonal(&t.diagonal()) } else { t });
+            }
+            let lanes = pulp::Arch::new().dispatch(Reduce(&ss, &ts));
+            for (j, (ls, lt)) in lanes.iter().enumerate() {
+                for (m, tri) in [(&ss[j], ls), (&ts[j], lt)] {
+                    let alone = tridiagonalize(m);
+                    assert_eq!(bits(&alone), bits(tri), "{i}: lane {j} vs alone");
+                    let rebuilt = Mat6::from_fn(|i, j| match i.abs_diff(j) {
+                        0 => tri.d[i],
+                        1 => tri.e[i.min(j)],
+                        _ => 0.0,
+                    });
+                    let (want, got) = (sorted(m), sorted(&rebuilt));
+                    let norm = want[0].abs().max(want[5].abs());
+                    for k in 0..N {
+                        assert!(
+                            (want[k] - got[k]).abs() <= 1e-13 * norm,
+                            "{i}: eigenvalue {k}: {} vs {}",
+                            got[k],
+                            want[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`kernel_lanes`] over SIMD lanes, with some lanes idle.
+    struct Extremes<'a> {
+        a: &'a [Mat6],
+        m: &'a [Mat6],
+        starts: &'a [[f64; 3]],
+        live: usize,
+    }
+
+    impl pulp::WithSimd for Extremes<'_> {
+        type Output = Vec<Option<(f64, f64, f64)>>;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, s: S) -> Self::Output {
+            let starts =
+                std::array::from_fn(|l| F::load(s, &std::array::from_fn(|j| self.starts[j % self.starts.len()][l])));
+            let live = M::from_lanes(s, std::array::from_fn(|j| j < self.live));
+            let k = kernel_lanes(s, pack(s, self.a), pack(s, self.m), starts, live);
+            k.extremes(self.live.min(F::<S>::LANES))[..F::<S>::LANES].to_vec()
+        }
+    }
+
+    /// The sweep's lanes give each lane's scalar [`kernel_extremes_warm`] bit for bit, for
+    /// random, split (diagonal, block) and singular matrices and warm starts good and bad;
+    /// idle lanes give nothing.
+    #[test]
+    fn lanes_give_the_scalar_extremes_bit_for_bit() {
+        let mut r = StdRng::seed_from_u64(13);
+        let bits = |v: Option<(f64, f64, f64)>| v.map(|(a, b, c)| [a, b, c].map(f64::to_bits));
+        for i in 0..300 {
+            let (mut a, mut m, mut starts) = (Vec::new(), Vec::new(), Vec::new());
+            for j in 0..MAX_LANES {
+                let x = Matrix6::from_fn(|_, _| r.random_range(-1.0..1.0));
+                let s = match (i + j) % 5 {
+                    0 => Mat6::from_diagonal(&(x * x.transpose()).diagonal()),
+                    1 => {
+                        let w = Matrix6::from_fn(|_, c| if c < 3 { x[(0, c)] } else { 0.0 });
+                        w * w.transpose()
+                    }
+                    2 => x + x.transpose(),
+                    _ => x * x.transpose() + Mat6::identity(),
+                };
+                let (lo, hi, mm) = kernel_extremes(&s, &(-s)).unwrap();
+                let d = [1e-7, 0.0, -1e-6, f64::NAN, 1e-2][(i + 2 * j) % 5];
+                starts.push([lo - d * lo.abs(), hi + d * hi.abs(), mm - d * mm.abs()]);
+                a.push(s);
+                m.push(-s);
+            }
+            let live = 1 + i % MAX_LANES;
+            let got = pulp::Arch::new().dispatch(Extremes { a: &a, m: &m, starts: &starts, live });
+            for (j, g) in got.iter().enumerate() {
+                if j < live {
+                    assert!(g.is_some(), "{i}: lane {j} did not settle");
+                    assert_eq!(bits(*g), bits(kernel_extremes_warm(&a[j], &m[j], starts[j])), "{i}: lane {j}");
+                } else {
+                    assert!(g.is_none(), "{i}: idle lane {j}");
                 }
             }
         }

@@ -11,9 +11,17 @@
 //!   `ξμ = 2`, then falls, so the slowest decay is at `μ_min` or `μ_max`; the least damping
 //!   ratio `ξμ/2` is at `μ_min`.
 
+#![allow(
+    clippy::inline_always,
+    reason = "generic SIMD code must inline into the body `pulp` compiles for the instruction set (lanes.rs)"
+)]
+
+use pulp::Simd;
+
 use crate::error::{Error, Result};
-use crate::extreme::kernel_extremes_warm;
+use crate::extreme::{Lower, kernel_lanes, lane_matrix};
 use crate::frame::FrameChoice;
+use crate::lanes::{F, M, MAX_LANES};
 use crate::linalg::sym_eigen;
 use crate::math::{Mat6, Vec3};
 use crate::modes::proportional_pair;
@@ -24,7 +32,7 @@ use crate::pose::Pose;
 const SINGULAR_RATIO_SQ: f64 = crate::analysis::SINGULAR_CONDITION * crate::analysis::SINGULAR_CONDITION;
 
 /// The default-column values of one reachable pose.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DefaultValues {
     /// `μ_min²`, `μ_max²`, (rad/s)².
     pub mu_squared_min: f64,
@@ -63,8 +71,8 @@ const FIRST: f64 = 1e-2;
 const FLOOR: f64 = 1e-9;
 
 impl Chain {
-    /// Warm starts for [`kernel_extremes_warm`] (NaN, i.e. cold, on an empty chain).
-    fn starts(&self) -> [f64; 3] {
+    /// Warm starts for [`crate::kernel_extremes_warm`] (NaN, i.e. cold, on an empty chain).
+    pub(crate) fn starts(&self) -> [f64; 3] {
         std::array::from_fn(|l| {
             let outwards = if l == 1 { 1.0 } else { -1.0 };
             let (guess, margin) = match self.last.map(|v| v.map(|v| v[l])) {
@@ -79,7 +87,7 @@ impl Chain {
         })
     }
 
-    fn push(&mut self, v: [f64; 3]) {
+    pub(crate) fn push(&mut self, v: [f64; 3]) {
         self.last = [Some(v), self.last[0], self.last[1]];
     }
 }
@@ -91,12 +99,22 @@ pub(crate) struct Kernel {
     k: [f64; 6],
     /// Platform joints relative to the centre of mass, in principal axes.
     b_com: [Vec3; 6],
-    base: [Vec3; 6],
     /// `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
     d: [f64; 6],
-    inv_sqrt_d: [f64; 6],
+    /// `1/√(dᵣd꜀)`: `A = D^{-1/2} K D^{-1/2}` entry by entry.
+    inv_sqrt_dd: [[f64; 6]; 6],
     frame: FrameChoice,
     payload: Payload,
+    /// The instruction set the sweep runs on (AVX2 when the CPU has it, else scalar).
+    pub(crate) arch: pulp::Arch,
+}
+
+/// A pose and its legs `lᵢ = p + R bᵢᴾ − aᵢ` (base frame: from the base joint `aᵢ` to the
+/// platform joint), as located.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Placed {
+    pub(crate) pose: Pose,
+    pub(crate) legs: [Vec3; 6],
 }
 
 impl Kernel {
@@ -109,79 +127,136 @@ impl Kernel {
         let im = p.payload.principal_moments();
         let m = p.payload.mass;
         let d = [im[0], im[1], im[2], m, m, m];
+        let inv_sqrt_d = d.map(|x| 1.0 / x.sqrt());
         Some(Kernel {
             xi,
             k: p.legs.stiffness,
             b_com,
-            base: p.base_joints,
             d,
-            inv_sqrt_d: d.map(|x| 1.0 / x.sqrt()),
+            inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),
             frame,
             payload: p.payload.clone(),
+            arch: pulp::Arch::new(),
         })
     }
 
-    /// Default values at a reachable pose; `legs_ok` must have been checked by the caller.
-    pub(crate) fn evaluate(&self, pose: &Pose) -> Result<DefaultValues> {
-        self.evaluate_chained(pose, &mut Chain::default())
+    /// Default values at a reachable pose (cold: no warm start); `legs_ok` must have been
+    /// checked by the caller.
+    pub(crate) fn evaluate(&self, placed: &Placed) -> Result<DefaultValues> {
+        let mut out = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
+        self.evaluate_lanes(pulp::Scalar::new(), std::slice::from_ref(placed), &[[f64::NAN; 3]], &mut out)?;
+        Ok(out[0].0)
     }
 
-    /// [`Kernel::evaluate`] warm-started from the poses in `chain`, to which this pose is
-    /// then appended (on an error the chain is emptied).
-    pub(crate) fn evaluate_chained(&self, pose: &Pose, chain: &mut Chain) -> Result<DefaultValues> {
-        let mut next = std::mem::take(chain);
-        let starts = next.starts();
+    /// For another frame than com: the twist transform `Y` to the com frame,
+    /// `s_com = Y s_F`, so that `M_F = Yᵀ M_com Y`.
+    fn to_com(&self, pose: &Pose) -> Result<Option<Mat6>> {
+        if self.frame == FrameChoice::Com {
+            return Ok(None);
+        }
         let f = self.payload.com_frame(pose);
-        let qt = f.rotation.inverse();
-        // K in the com frame, lower triangle, from wrenches (b' × u; u), b' = b − c
-        let mut k = Mat6::zeros();
-        for i in 0..6 {
-            let a = qt * (self.base[i] - f.origin);
-            let b = self.b_com[i];
-            let dv = b - a;
-            let u = dv / dv.norm();
-            let mo = b.cross(&u);
-            let w = [mo.x, mo.y, mo.z, u.x, u.y, u.z];
-            let ki = self.k[i];
-            for r in 0..6 {
-                let kw = ki * w[r];
-                for c in 0..=r {
-                    k[(r, c)] += kw * w[c];
+        let target = self.frame.resolve(pose, &self.payload);
+        let inv = f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?;
+        Ok(Some(inv * target.twist_to_base()))
+    }
+
+    /// The default values of the poses `placed` (reachable, at most [`F::LANES`]), one per
+    /// lane of `S`, into `out`: the iterations of pose `j` warm-started from `starts[j]`
+    /// (NaN: cold, see [`Chain`]); with each, the raw extremes `[λ_min(A), λ_max(A),
+    /// λ_min(M)]` for the chain. Every lane's values are the same bits whatever `S` and the
+    /// other lanes are.
+    #[inline(always)]
+    pub(crate) fn evaluate_lanes<S: Simd>(
+        &self,
+        s: S,
+        placed: &[Placed],
+        starts: &[[f64; 3]],
+        out: &mut [(DefaultValues, [f64; 3]); MAX_LANES],
+    ) -> Result<()> {
+        let n = placed.len();
+        debug_assert!((1..=F::<S>::LANES).contains(&n) && starts.len() == n);
+        // lane j: pose j; the idle lanes repeat the last pose (computed, discarded)
+        let mut legs = [[[0.0; MAX_LANES]; 3]; 6];
+        let mut rot = [[[0.0; MAX_LANES]; 3]; 3];
+        let mut ys = [None; MAX_LANES];
+        let mut st = [[f64::NAN; MAX_LANES]; 3];
+        for j in 0..F::<S>::LANES {
+            let p = &placed[j.min(n - 1)];
+            for (i, l) in p.legs.iter().enumerate() {
+                for c in 0..3 {
+                    legs[i][c][j] = l[c];
+                }
+            }
+            let r = p.pose.rotation.matrix();
+            for a in 0..3 {
+                for b in 0..3 {
+                    rot[a][b][j] = r[(a, b)];
+                }
+            }
+            if j < n {
+                ys[j] = self.to_com(&p.pose)?;
+                for l in 0..3 {
+                    st[l][j] = starts[j][l];
                 }
             }
         }
-        let mut a = Mat6::zeros();
-        for r in 0..6 {
-            for c in 0..=r {
-                a[(r, c)] = k[(r, c)] * self.inv_sqrt_d[r] * self.inv_sqrt_d[c];
+        let zero = F::splat(s, 0.0);
+        // the com frame's axes F = R·P (P: the principal axes)
+        let rot: [[F<S>; 3]; 3] = rot.map(|r| r.map(|x| F::load(s, &x)));
+        let pa = *self.payload.principal_axes().matrix();
+        let axes: [[F<S>; 3]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| rot[r][0] * pa[(0, c)] + rot[r][1] * pa[(1, c)] + rot[r][2] * pa[(2, c)])
+        });
+        // K in the com frame, lower triangle, from wrenches (b' × u; u): b' = Pᵀ(b − c) the
+        // platform joint from the centre of mass, u = Fᵀ l/|l| the leg's unit vector
+        let mut k: Lower<S> = [[zero; 6]; 6];
+        for (i, leg) in legs.iter().enumerate() {
+            let b = self.b_com[i];
+            let l = leg.map(|x| F::load(s, &x));
+            let inv = F::splat(s, 1.0) / (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            let u: [F<S>; 3] =
+                std::array::from_fn(|c| (axes[0][c] * l[0] + axes[1][c] * l[1] + axes[2][c] * l[2]) * inv);
+            let w = [u[2] * b.y - u[1] * b.z, u[0] * b.z - u[2] * b.x, u[1] * b.x - u[0] * b.y, u[0], u[1], u[2]];
+            for r in 0..6 {
+                let kw = w[r] * self.k[i];
+                for c in 0..=r {
+                    k[r][c] = k[r][c] + kw * w[c];
+                }
             }
         }
-        let xi = self.xi;
-        let mut m = k * (xi * xi);
-        for i in 0..6 {
-            m[(i, i)] -= 4.0 * self.d[i];
+        let mut a: Lower<S> = [[zero; 6]; 6];
+        let mut m: Lower<S> = [[zero; 6]; 6];
+        let xi2 = self.xi * self.xi;
+        for r in 0..6 {
+            for c in 0..=r {
+                a[r][c] = k[r][c] * self.inv_sqrt_dd[r][c];
+                m[r][c] = k[r][c] * xi2;
+            }
+            m[r][r] = m[r][r] - 4.0 * self.d[r];
         }
         if self.frame != FrameChoice::Com {
-            // s_com = Y s_F with Y = X_com⁻¹ X_F; M_F = Yᵀ M_com Y
-            let target = self.frame.resolve(pose, &self.payload);
-            let y = f.twist_to_base().try_inverse().ok_or_else(|| Error::Numerical("com frame transform".into()))?
-                * target.twist_to_base();
-            m = y.transpose() * full(&m) * y;
+            m = transform_lanes(s, &m, &ys);
         }
-        let (lo, hi, min_eig) = if let Some(v) = kernel_extremes_warm(&a, &m, starts) {
-            v
-        } else {
-            let (va, _) = sym_eigen(&full(&a), "D^-1/2 K D^-1/2")?;
-            let (vm, _) = sym_eigen(&full(&m), "ξ²K − 4N")?;
-            (va[0], va[5], vm[0])
-        };
-        next.push([lo, hi, min_eig]);
-        *chain = next;
+        let lanes = kernel_lanes(s, a, m, st.map(|x| F::load(s, &x)), M::from_lanes(s, std::array::from_fn(|j| j < n)));
+        let found = lanes.extremes(n);
+        for j in 0..n {
+            let (lo, hi, min_eig) = match found[j] {
+                Some(v) => v,
+                None => full_extremes(&lane_matrix(&a, j), &lane_matrix(&m, j))?,
+            };
+            out[j] = (self.values(lo, hi, min_eig), [lo, hi, min_eig]);
+        }
+        Ok(())
+    }
+
+    /// The default values from the extremes.
+    fn values(&self, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
+        let xi = self.xi;
         let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let singular = mu2_min * SINGULAR_RATIO_SQ <= mu2_max;
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
         let decay = |mu: f64| -proportional_pair(mu, xi).0.re;
-        Ok(DefaultValues {
+        DefaultValues {
             mu_squared_min: mu2_min,
             mu_squared_max: mu2_max,
             singular,
@@ -190,11 +265,29 @@ impl Kernel {
             min_eig,
             margin: xi * xi * mu2_min - 4.0,
             xi_req_s: crate::overdamping::xi_required(mu_min, singular),
-        })
+        }
     }
 }
 
-/// The full symmetric matrix from its lower triangle.
-fn full(m: &Mat6) -> Mat6 {
-    Mat6::from_fn(|r, c| m[(r.max(c), r.min(c))])
+/// `Yⱼᵀ Mⱼ Yⱼ` in every lane `j` with a `Y` (scalar: another frame than com is rare).
+fn transform_lanes<S: Simd>(s: S, m: &Lower<S>, ys: &[Option<Mat6>; MAX_LANES]) -> Lower<S> {
+    let mut rows: [[[f64; MAX_LANES]; 6]; 6] = m.map(|r| r.map(F::store));
+    for (j, y) in ys.iter().enumerate() {
+        if let Some(y) = y {
+            let t = y.transpose() * lane_matrix(m, j) * y;
+            for r in 0..6 {
+                for c in 0..=r {
+                    rows[r][c][j] = t[(r, c)];
+                }
+            }
+        }
+    }
+    rows.map(|r| r.map(|x| F::load(s, &x)))
+}
+
+/// The extremes from full solves: where the fast iteration did not settle (never observed).
+fn full_extremes(a: &Mat6, m: &Mat6) -> Result<(f64, f64, f64)> {
+    let (va, _) = sym_eigen(a, "D^-1/2 K D^-1/2")?;
+    let (vm, _) = sym_eigen(m, "ξ²K − 4N")?;
+    Ok((va[0], va[5], vm[0]))
 }

@@ -31,6 +31,7 @@ mod frame;
 mod grid;
 mod inertia;
 mod kernel;
+mod lanes;
 mod legs;
 mod linalg;
 mod math;
