@@ -113,9 +113,19 @@ impl Grid {
         let mut rem = id;
         let mut out = [0.0; 6];
         for i in (0..6).rev() {
-            let c = self.axes[i].count;
-            out[i] = self.axes[i].value(rem % c);
-            rem /= c;
+            let a = &self.axes[i];
+            // the same values as `a.value(rem % c)` with `rem /= c` on every axis, cheaper:
+            // single-valued axes divide by nothing, and 32-bit division where it fits
+            out[i] = if a.count == 1 {
+                a.start
+            } else {
+                let (q, r) = match (u32::try_from(rem), u32::try_from(a.count)) {
+                    (Ok(x), Ok(c)) => (u64::from(x / c), u64::from(x % c)),
+                    _ => (rem / a.count, rem % a.count),
+                };
+                rem = q;
+                a.value(r)
+            };
         }
         out
     }

@@ -19,8 +19,10 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use pulp::Simd;
 
-/// The most lanes of any instruction set ([`F::lanes`] ≤ this).
-pub(crate) const MAX_LANES: usize = 8;
+/// The most lanes of the instruction sets dispatched to: 4 with AVX2 (pulp's `x86-v3`). Its
+/// `x86-v4` feature (AVX-512, 8 lanes) is not enabled: measured here, no faster. Enabling it
+/// fails the build (the assertion in [`F::load`]) rather than a run.
+pub(crate) const MAX_LANES: usize = 4;
 
 /// One `f64` per lane.
 #[derive(Clone, Copy)]
@@ -54,6 +56,7 @@ impl<S: Simd> F<S> {
     /// Lane `j` from `x[j]`.
     #[inline(always)]
     pub(crate) fn load(s: S, x: &[f64; MAX_LANES]) -> Self {
+        const { assert!(S::F64_LANES <= MAX_LANES) };
         let (v, _) = S::as_simd_f64s(&x[..S::F64_LANES]);
         F { v: v[0], s }
     }
@@ -216,7 +219,7 @@ mod tests {
         fn with_simd<S: Simd>(self, s: S) {
             let n = F::<S>::LANES;
             assert!((1..=MAX_LANES).contains(&n));
-            let xs = std::array::from_fn(|j| [1.5, -2.0, f64::NAN, 0.0, f64::INFINITY, 3.0, -0.0, 7.0][j]);
+            let xs = std::array::from_fn(|j| [1.5, -2.0, f64::NAN, -0.0][j]);
             let x = F::load(s, &xs);
             let y = F::splat(s, 1.0);
             let got = (x * 2.0 + y - x / 4.0).store();
