@@ -12,11 +12,13 @@ use crate::analysis::Analysis;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
 use crate::grid::{Grid, pose_from_coordinates};
-use crate::kernel::{Chain, DefaultValues, Kernel, Placed};
-use crate::lanes::{F, MAX_LANES};
-use crate::math::Vec3;
+use pulp::{Scalar, WithSimd};
+
+use crate::kernel::{Chain, DefaultValues, Kernel, Located};
+use crate::lanes::{F, M, MAX_LANES};
+use crate::legs::MIN_LEG_LENGTH;
 use crate::platform::Platform;
-use pulp::WithSimd;
+use crate::pose::Pose;
 
 /// Length of the aligned blocks of pose ids inside which [`Evaluator::evaluate_ids`]
 /// warm-starts each pose from the one before (ids `b·WARM_BLOCK .. (b+1)·WARM_BLOCK`).
@@ -328,13 +330,16 @@ impl Evaluator {
     /// One row from grid coordinates (`x, y, z` m, `roll, pitch, yaw` deg), evaluated on
     /// its own (cold: no warm start, see [`Evaluator::evaluate_ids`]).
     pub fn evaluate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<Row> {
-        let (placed, row) = self.locate(pose_id, coordinates)?;
+        let pose = finite_pose(pose_id, coordinates)?;
+        let sc = Scalar::new();
+        let (located, lengths, reachable) = self.locate_lanes(sc, &[pose; MAX_LANES]);
+        let row = Row { pose_id, coordinates, leg_lengths: lengths[0], reachable: reachable[0], values: None };
         if !row.reachable {
             return Ok(row);
         }
         let values = match &self.kernel {
-            Some(k) => kernel_row_values(&k.evaluate(&placed)?),
-            None => row_values(&self.platform.analyze(&placed.pose, self.frame)?),
+            Some(k) => kernel_row_values(&k.evaluate(&located, &pose)?),
+            None => row_values(&self.platform.analyze(&pose, self.frame)?),
         };
         Ok(Row { values: Some(values), ..row })
     }
@@ -416,11 +421,10 @@ impl Evaluator {
             first = group.end;
             let mut chains = [Chain::default(); MAX_LANES];
             for t in 0..WARM_BLOCK {
-                // the reachable poses of this step of each block, one per lane
-                let mut placed = [Placed::default(); MAX_LANES];
-                let mut starts = [[f64::NAN; 3]; MAX_LANES];
-                let mut found = [(0usize, 0u64); MAX_LANES];
-                let mut n = 0;
+                // this step of each block, one per lane
+                let mut poses = [Pose::default(); MAX_LANES];
+                let mut which = [(0u64, [0.0; 6]); MAX_LANES];
+                let mut valid = [false; MAX_LANES];
                 for (j, b) in group.clone().enumerate() {
                     let id = b * WARM_BLOCK + t;
                     if id >= ids.end {
@@ -429,35 +433,50 @@ impl Evaluator {
                     if id.is_multiple_of(line) {
                         chains[j] = Chain::default();
                     }
-                    let wanted = id >= ids.start;
-                    let (p, row) = match self.locate(id, grid.coordinates(id)) {
-                        Ok(v) => v,
-                        Err(e) if wanted => return Err(e),
-                        Err(_) => {
-                            chains[j] = Chain::default();
-                            continue;
-                        }
-                    };
-                    let reachable = row.reachable;
-                    if wanted {
-                        rows[(id - ids.start) as usize] = row;
+                    let coordinates = grid.coordinates(id);
+                    match finite_pose(id, coordinates) {
+                        Ok(p) => (poses[j], which[j], valid[j]) = (p, (id, coordinates), true),
+                        Err(e) if id >= ids.start => return Err(e),
+                        Err(_) => chains[j] = Chain::default(),
                     }
-                    if !reachable {
-                        chains[j] = Chain::default();
-                        continue;
-                    }
-                    placed[n] = p;
-                    starts[n] = chains[j].starts();
-                    found[n] = (j, id);
-                    n += 1;
                 }
-                if n == 0 {
+                if !valid.iter().any(|&v| v) {
+                    continue;
+                }
+                // idle lanes repeat a valid pose (computed, discarded)
+                let first = valid.iter().position(|&v| v).unwrap_or(0);
+                for j in 0..MAX_LANES {
+                    if !valid[j] {
+                        (poses[j], which[j]) = (poses[first], which[first]);
+                    }
+                }
+                let (located, lengths, reachable) = self.locate_lanes(s, &poses);
+                let mut live = [false; MAX_LANES];
+                let mut starts = [[f64::NAN; 3]; MAX_LANES];
+                for j in (0..MAX_LANES).filter(|&j| valid[j]) {
+                    live[j] = reachable[j];
+                    if live[j] {
+                        starts[j] = chains[j].starts();
+                    } else {
+                        chains[j] = Chain::default();
+                    }
+                    let (id, coordinates) = which[j];
+                    if let Some(k) = id.checked_sub(ids.start) {
+                        // in place: the row holds no values yet
+                        let row = &mut rows[k as usize];
+                        (row.pose_id, row.coordinates, row.leg_lengths, row.reachable) =
+                            (id, coordinates, lengths[j], reachable[j]);
+                    }
+                }
+                if !live.iter().any(|&v| v) {
                     continue;
                 }
                 let mut values = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
-                kernel.evaluate_lanes(s, &placed[..n], &starts[..n], &mut values)?;
-                for (&(j, id), (v, raw)) in found[..n].iter().zip(&values) {
+                kernel.evaluate_lanes(s, &located, &poses, live, &starts, &mut values)?;
+                for j in (0..MAX_LANES).filter(|&j| live[j]) {
+                    let (v, raw) = &values[j];
                     chains[j].push(*raw);
+                    let id = which[j].0;
                     if id >= ids.start {
                         rows[(id - ids.start) as usize].values = Some(kernel_row_values(v));
                     }
@@ -467,24 +486,63 @@ impl Evaluator {
         Ok(())
     }
 
-    /// The pose, its legs and reachability: a row without values.
-    fn locate(&self, pose_id: u64, coordinates: [f64; 6]) -> Result<(Placed, Row)> {
-        for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
-            if !v.is_finite() {
-                return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
+    /// Each lane's legs, their lengths and its reachability (every lane is computed; those
+    /// beyond [`F::LANES`] are false and zero).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn locate_lanes<S: pulp::Simd>(
+        &self,
+        s: S,
+        poses: &[Pose; MAX_LANES],
+    ) -> (Located<S>, [[f64; 6]; MAX_LANES], [bool; MAX_LANES]) {
+        let mut rot = [[[0.0; MAX_LANES]; 3]; 3];
+        let mut pos = [[0.0; MAX_LANES]; 3];
+        for (j, p) in poses.iter().enumerate() {
+            let r = p.rotation.matrix();
+            for a in 0..3 {
+                for b in 0..3 {
+                    rot[a][b][j] = r[(a, b)];
+                }
+                pos[a][j] = p.position[a];
             }
         }
-        let pose = pose_from_coordinates(&coordinates);
-        let mut legs = [Vec3::zeros(); 6];
-        let mut leg_lengths = [0.0; 6];
-        let mut reachable = true;
+        let rotation = rot.map(|r| r.map(|x| F::load(s, &x)));
+        let pos = pos.map(|x| F::load(s, &x));
+        let stroke = &self.platform.legs;
+        let mut reachable = M::splat(s, true);
+        let mut legs = [[F::splat(s, 0.0); 3]; 6];
+        let mut lengths = [F::splat(s, 0.0); 6];
         for i in 0..6 {
-            legs[i] = pose.transform_point(&self.platform.platform_joints[i]) - self.platform.base_joints[i];
-            leg_lengths[i] = legs[i].norm();
-            reachable &= self.platform.legs.in_stroke(leg_lengths[i]);
+            // p + R b − a
+            let (b, a) = (self.platform.platform_joints[i], self.platform.base_joints[i]);
+            let l: [F<S>; 3] = std::array::from_fn(|r| {
+                pos[r] + (rotation[r][0] * b.x + rotation[r][1] * b.y + rotation[r][2] * b.z) - a[r]
+            });
+            let length = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            // Legs::in_stroke, lane by lane
+            reachable = reachable & length.gt(F::splat(s, MIN_LEG_LENGTH));
+            if let Some(lo) = stroke.length_min {
+                reachable = reachable & length.ge(F::splat(s, lo));
+            }
+            if let Some(hi) = stroke.length_max {
+                reachable = reachable & length.le(F::splat(s, hi));
+            }
+            (legs[i], lengths[i]) = (l, length);
         }
-        Ok((Placed { pose, legs }, Row { pose_id, coordinates, leg_lengths, reachable, values: None }))
+        let stored = lengths.map(F::store);
+        let per_lane = std::array::from_fn(|j| std::array::from_fn(|i| stored[i][j]));
+        (Located { rotation, legs, lengths }, per_lane, reachable.lanes())
     }
+}
+
+/// The pose at grid coordinates; an error naming the pose and axis unless all are finite.
+fn finite_pose(pose_id: u64, coordinates: [f64; 6]) -> Result<Pose> {
+    for (n, v) in crate::grid::AXES.iter().zip(coordinates) {
+        if !v.is_finite() {
+            return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
+        }
+    }
+    Ok(pose_from_coordinates(&coordinates))
 }
 
 /// [`Evaluator::append_blocks`] for [`pulp::Arch::dispatch`].

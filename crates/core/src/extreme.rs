@@ -564,15 +564,16 @@ pub(crate) fn kernel_lanes<S: Simd>(s: S, a: Lower<S>, m: Lower<S>, starts: [F<S
 }
 
 impl<S: Simd> KernelLanes<S> {
-    /// `(λ_min(a), λ_max(a), λ_min(m))` of the first `n` lanes; `None` where an iteration
-    /// did not settle (the caller then uses a full solver). A tridiagonal that splits into
-    /// blocks is iterated block by block, from the Gershgorin bounds.
+    /// `(λ_min(a), λ_max(a), λ_min(m))` of the `live` lanes; `None` where an iteration did
+    /// not settle (the caller then uses a full solver), and in the other lanes. A
+    /// tridiagonal that splits into blocks is iterated block by block, from the Gershgorin
+    /// bounds.
     #[inline(always)]
-    pub(crate) fn extremes(&self, n: usize) -> [Option<(f64, f64, f64)>; MAX_LANES] {
+    pub(crate) fn extremes(&self, live: [bool; MAX_LANES]) -> [Option<(f64, f64, f64)>; MAX_LANES] {
         let x = self.x.map(F::store);
         let (settled, unsplit) = (self.settled.lanes(), self.unsplit.lanes());
         std::array::from_fn(|j| {
-            if j >= n {
+            if !live[j] {
                 None
             } else if settled[j] {
                 Some((x[0][j], -x[1][j], x[2][j]))
@@ -610,7 +611,7 @@ pub fn kernel_extremes(a: &Mat6, m: &Mat6) -> Option<(f64, f64, f64)> {
 pub fn kernel_extremes_warm(a: &Mat6, m: &Mat6, starts: [f64; 3]) -> Option<(f64, f64, f64)> {
     let s = Scalar::new();
     let k = kernel_lanes(s, lower(s, a), lower(s, m), starts.map(|x| F::splat(s, x)), M::splat(s, true));
-    k.extremes(1)[0]
+    k.extremes(std::array::from_fn(|j| j == 0))[0]
 }
 
 #[cfg(test)]
@@ -780,7 +781,7 @@ mod tests {
                 std::array::from_fn(|l| F::load(s, &std::array::from_fn(|j| self.starts[j % self.starts.len()][l])));
             let live = M::from_lanes(s, std::array::from_fn(|j| j < self.live));
             let k = kernel_lanes(s, pack(s, self.a), pack(s, self.m), starts, live);
-            k.extremes(self.live.min(F::<S>::LANES))[..F::<S>::LANES].to_vec()
+            k.extremes(std::array::from_fn(|j| j < self.live))[..F::<S>::LANES].to_vec()
         }
     }
 

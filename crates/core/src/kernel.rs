@@ -16,7 +16,7 @@
     reason = "generic SIMD code must inline into the body `pulp` compiles for the instruction set (lanes.rs)"
 )]
 
-use pulp::Simd;
+use pulp::{Scalar, Simd};
 
 use crate::error::{Error, Result};
 use crate::extreme::{Lower, kernel_lanes, lane_matrix};
@@ -109,12 +109,14 @@ pub(crate) struct Kernel {
     pub(crate) arch: pulp::Arch,
 }
 
-/// A pose and its legs `lᵢ = p + R bᵢᴾ − aᵢ` (base frame: from the base joint `aᵢ` to the
-/// platform joint), as located.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Placed {
-    pub(crate) pose: Pose,
-    pub(crate) legs: [Vec3; 6],
+/// Poses located, one per lane: the rotation `R` of each pose, and its legs
+/// `lᵢ = p + R bᵢᴾ − aᵢ` (base frame: from the base joint `aᵢ` to the platform joint) and
+/// their lengths.
+#[derive(Clone, Copy)]
+pub(crate) struct Located<S: Simd> {
+    pub(crate) rotation: [[F<S>; 3]; 3],
+    pub(crate) legs: [[F<S>; 3]; 6],
+    pub(crate) lengths: [F<S>; 6],
 }
 
 impl Kernel {
@@ -140,11 +142,11 @@ impl Kernel {
         })
     }
 
-    /// Default values at a reachable pose (cold: no warm start); `legs_ok` must have been
-    /// checked by the caller.
-    pub(crate) fn evaluate(&self, placed: &Placed) -> Result<DefaultValues> {
+    /// Default values at a reachable pose located in lane 0 (cold: no warm start).
+    pub(crate) fn evaluate(&self, located: &Located<Scalar>, pose: &Pose) -> Result<DefaultValues> {
         let mut out = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
-        self.evaluate_lanes(pulp::Scalar::new(), std::slice::from_ref(placed), &[[f64::NAN; 3]], &mut out)?;
+        let live = std::array::from_fn(|j| j == 0);
+        self.evaluate_lanes(Scalar::new(), located, &[*pose; MAX_LANES], live, &[[f64::NAN; 3]; MAX_LANES], &mut out)?;
         Ok(out[0].0)
     }
 
@@ -160,41 +162,27 @@ impl Kernel {
         Ok(Some(inv * target.twist_to_base()))
     }
 
-    /// The default values of the poses `placed` (reachable, at most [`F::LANES`]), one per
-    /// lane of `S`, into `out`: the iterations of pose `j` warm-started from `starts[j]`
-    /// (NaN: cold, see [`Chain`]); with each, the raw extremes `[λ_min(A), λ_max(A),
-    /// λ_min(M)]` for the chain. Every lane's values are the same bits whatever `S` and the
-    /// other lanes are.
+    /// The default values of the `live` lanes of `located` (reachable poses; the other
+    /// lanes are computed and discarded) into `out`: the iterations of lane `j`
+    /// warm-started from `starts[j]` (NaN: cold, see [`Chain`]); with each, the raw
+    /// extremes `[λ_min(A), λ_max(A), λ_min(M)]` for the chain. `poses` are needed for
+    /// another frame than com only. Every lane's values are the same bits whatever `S` and
+    /// the other lanes are.
     #[inline(always)]
     pub(crate) fn evaluate_lanes<S: Simd>(
         &self,
         s: S,
-        placed: &[Placed],
-        starts: &[[f64; 3]],
+        located: &Located<S>,
+        poses: &[Pose; MAX_LANES],
+        live: [bool; MAX_LANES],
+        starts: &[[f64; 3]; MAX_LANES],
         out: &mut [(DefaultValues, [f64; 3]); MAX_LANES],
     ) -> Result<()> {
-        let n = placed.len();
-        debug_assert!((1..=F::<S>::LANES).contains(&n) && starts.len() == n);
-        // lane j: pose j; the idle lanes repeat the last pose (computed, discarded)
-        let mut legs = [[[0.0; MAX_LANES]; 3]; 6];
-        let mut rot = [[[0.0; MAX_LANES]; 3]; 3];
         let mut ys = [None; MAX_LANES];
         let mut st = [[f64::NAN; MAX_LANES]; 3];
         for j in 0..F::<S>::LANES {
-            let p = &placed[j.min(n - 1)];
-            for (i, l) in p.legs.iter().enumerate() {
-                for c in 0..3 {
-                    legs[i][c][j] = l[c];
-                }
-            }
-            let r = p.pose.rotation.matrix();
-            for a in 0..3 {
-                for b in 0..3 {
-                    rot[a][b][j] = r[(a, b)];
-                }
-            }
-            if j < n {
-                ys[j] = self.to_com(&p.pose)?;
+            if live[j] {
+                ys[j] = self.to_com(&poses[j])?;
                 for l in 0..3 {
                     st[l][j] = starts[j][l];
                 }
@@ -202,7 +190,7 @@ impl Kernel {
         }
         let zero = F::splat(s, 0.0);
         // the com frame's axes F = R·P (P: the principal axes)
-        let rot: [[F<S>; 3]; 3] = rot.map(|r| r.map(|x| F::load(s, &x)));
+        let rot = &located.rotation;
         let pa = *self.payload.principal_axes().matrix();
         let axes: [[F<S>; 3]; 3] = std::array::from_fn(|r| {
             std::array::from_fn(|c| rot[r][0] * pa[(0, c)] + rot[r][1] * pa[(1, c)] + rot[r][2] * pa[(2, c)])
@@ -210,10 +198,9 @@ impl Kernel {
         // K in the com frame, lower triangle, from wrenches (b' × u; u): b' = Pᵀ(b − c) the
         // platform joint from the centre of mass, u = Fᵀ l/|l| the leg's unit vector
         let mut k: Lower<S> = [[zero; 6]; 6];
-        for (i, leg) in legs.iter().enumerate() {
+        for (i, l) in located.legs.iter().enumerate() {
             let b = self.b_com[i];
-            let l = leg.map(|x| F::load(s, &x));
-            let inv = F::splat(s, 1.0) / (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            let inv = F::splat(s, 1.0) / located.lengths[i];
             let u: [F<S>; 3] =
                 std::array::from_fn(|c| (axes[0][c] * l[0] + axes[1][c] * l[1] + axes[2][c] * l[2]) * inv);
             let w = [u[2] * b.y - u[1] * b.z, u[0] * b.z - u[2] * b.x, u[1] * b.x - u[0] * b.y, u[0], u[1], u[2]];
@@ -237,9 +224,9 @@ impl Kernel {
         if self.frame != FrameChoice::Com {
             m = transform_lanes(s, &m, &ys);
         }
-        let lanes = kernel_lanes(s, a, m, st.map(|x| F::load(s, &x)), M::from_lanes(s, std::array::from_fn(|j| j < n)));
-        let found = lanes.extremes(n);
-        for j in 0..n {
+        let lanes = kernel_lanes(s, a, m, st.map(|x| F::load(s, &x)), M::from_lanes(s, live));
+        let found = lanes.extremes(live);
+        for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
             let (lo, hi, min_eig) = match found[j] {
                 Some(v) => v,
                 None => full_extremes(&lane_matrix(&a, j), &lane_matrix(&m, j))?,

@@ -23,7 +23,7 @@ impl Pose {
     /// assert!((b - nalgebra::Vector3::new(0.0, 1.0, 0.6)).norm() < 1e-15);
     /// ```
     pub fn from_xyz_rpy(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> Self {
-        Pose { position: Vec3::new(x, y, z), rotation: Rot3::from_euler_angles(roll, pitch, yaw) }
+        Pose { position: Vec3::new(x, y, z), rotation: rotation_rpy(roll, pitch, yaw) }
     }
 
     /// From `[x, y, z, roll, pitch, yaw]` (m, rad); error on a non-finite entry.
@@ -57,8 +57,57 @@ impl Pose {
     }
 }
 
+/// `Rz(yaw)·Ry(pitch)·Rx(roll)`: nalgebra's `Rotation3::from_euler_angles`, the same
+/// bits (tested), with no `sin_cos` call for a zero angle (most grids hold some angles at
+/// zero: two of three calls saved on them).
+fn rotation_rpy(roll: f64, pitch: f64, yaw: f64) -> Rot3 {
+    // sin(±0) = ±0 and cos(±0) = 1 exactly
+    let sin_cos = |a: f64| if a == 0.0 { (a, 1.0) } else { a.sin_cos() };
+    let ((sr, cr), (sp, cp), (sy, cy)) = (sin_cos(roll), sin_cos(pitch), sin_cos(yaw));
+    Rot3::from_matrix_unchecked(crate::math::Mat3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    ))
+}
+
 impl Default for Pose {
     fn default() -> Self {
         Pose { position: Vec3::zeros(), rotation: Rot3::identity() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The same bits as nalgebra's `from_euler_angles`, zero angles (of either sign)
+    /// included.
+    #[test]
+    fn rotation_is_nalgebras_euler_angles() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            match x % 5 {
+                0 => 0.0,
+                1 => -0.0,
+                _ => (x >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0,
+            }
+        };
+        for _ in 0..20_000 {
+            let (r, p, y) = (next(), next(), next());
+            let ours = rotation_rpy(r, p, y);
+            let theirs = Rot3::from_euler_angles(r, p, y);
+            let bits = |m: &Rot3| m.matrix().map(f64::to_bits);
+            assert_eq!(bits(&ours), bits(&theirs), "roll {r} pitch {p} yaw {y}");
+        }
     }
 }
