@@ -1,14 +1,17 @@
 //! The windowed parallel sweep. Pose ids are cut into windows of [`WINDOW`]; in the thread
-//! pool, window `n + 1` is evaluated while window `n` is encoded (both in parallel: the
-//! evaluation in pieces of [`PIECE`] poses, each summarised and laid out for the writer as
-//! soon as it is evaluated; the Parquet encoding column by column), and a writer thread
-//! appends the encoded bytes to the output. At most three windows are alive at once, laid
-//! out (their rows are not kept), so memory does not grow with the grid; the windows, the
-//! pieces and the encoding do not depend on the thread count, so neither does the output.
+//! pool, windows are evaluated one after the other (each in pieces of [`PIECE`] poses,
+//! summarised and laid out for the writer as soon as they are evaluated) while the
+//! evaluated windows are encoded, in order, by a task of the same pool (the Parquet
+//! encoding column by column), and a writer thread appends the encoded bytes to the
+//! output. At most [`QUEUED`] + 2 windows are alive at once, laid out (their rows are not
+//! kept), so memory does not grow with the grid; the windows, the pieces and the encoding
+//! do not depend on the thread count, so neither does the output.
 
+use std::collections::VecDeque;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::sync_channel;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::{Mutex, MutexGuard};
 
 use anyhow::{Result, anyhow};
 use indicatif::ProgressBar;
@@ -16,7 +19,7 @@ use rayon::prelude::*;
 use stewart_vib::{Evaluator, Grid, Row, warm_pieces};
 
 use crate::summary::{Summary, fmt_pose};
-use crate::writer::{Encoded, Layout, Prepared, Writer};
+use crate::writer::{Encoded, Encoder, Layout, Prepared, Writer};
 
 /// Poses per window.
 pub(crate) const WINDOW: u64 = 1 << 15;
@@ -33,10 +36,21 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
+/// Windows evaluated but not yet encoded, at most: the evaluation runs ahead of the
+/// encoding by this much before it helps with it.
+const QUEUED: usize = 2;
+
 /// Evaluate the poses `ids` of `grid` in `pool`, lay them out and encode them with
 /// `writer` (in `pool` too) and write them, in pose-id order, with its sink on a thread of
 /// its own (finished only when every window went through). `stop` is checked between
 /// windows. Returns the summary of the rows.
+///
+/// The windows are evaluated one after the other, each in parallel pieces; each evaluated
+/// window is queued for the encoding, which runs as a task of the same pool (one window at
+/// a time, in order, its columns in parallel), so the two overlap with no barrier: a
+/// worker that finds no evaluation piece left takes encoding work, and the other way
+/// round. The evaluation waits (helping with the pool's tasks) only when [`QUEUED`]
+/// windows wait for the encoding.
 pub(crate) fn run(
     evaluator: &Evaluator,
     grid: &Grid,
@@ -46,7 +60,7 @@ pub(crate) fn run(
     progress: &ProgressBar,
     stop: &AtomicBool,
 ) -> Result<Summary> {
-    let Writer { layout, mut encoder, sink } = writer;
+    let Writer { layout, encoder, sink } = writer;
     let mut summary = Summary::default();
     std::thread::scope(|scope| {
         // Some(output) to write, None to finish; a closed channel without None abandons.
@@ -65,60 +79,133 @@ pub(crate) fn run(
             }
             Ok(())
         });
-        let computed = (|| -> Result<()> {
-            // the window evaluated but not yet encoded
-            let mut pending: Option<Vec<Piece>> = None;
-            let mut lo = ids.start;
-            loop {
+        let pipeline = Pipeline { queue: Mutex::new(Queue::default()), encoder: Mutex::new(encoder), tx, progress };
+        let computed = pool.install(|| {
+            rayon::scope(|tasks| -> Result<()> {
+                let mut lo = ids.start;
+                while lo < ids.end {
+                    if stop.load(Ordering::SeqCst) {
+                        return Err(Interrupted.into());
+                    }
+                    let hi = ids.end.min(lo + WINDOW);
+                    let pieces = evaluate_window(evaluator, grid, lo..hi, &layout)?;
+                    let mut laid_out = Vec::with_capacity(pieces.len());
+                    let mut poses = 0;
+                    for p in pieces {
+                        poses += p.summary.poses;
+                        summary.merge(&p.summary);
+                        laid_out.push(p.data);
+                    }
+                    if !pipeline.wait(|q| q.windows.len() < QUEUED)? {
+                        return Ok(()); // the writer thread stopped: its error is reported
+                    }
+                    let mut q = pipeline.lock();
+                    q.windows.push_back((poses, laid_out));
+                    if !q.active {
+                        q.active = true;
+                        tasks.spawn(|_| pipeline.drive());
+                    }
+                    drop(q);
+                    lo = hi;
+                }
+                if !pipeline.wait(|q| !q.active)? {
+                    return Ok(());
+                }
                 if stop.load(Ordering::SeqCst) {
                     return Err(Interrupted.into());
                 }
-                let hi = ids.end.min(lo + WINDOW);
-                let (window, encoded) = pool.install(|| {
-                    rayon::join(
-                        || (lo < hi).then(|| evaluate_window(evaluator, grid, lo..hi, &layout)).transpose(),
-                        || {
-                            let pieces = pending.take()?;
-                            let mut laid_out = Vec::with_capacity(pieces.len());
-                            let mut poses = 0;
-                            for p in pieces {
-                                poses += p.summary.poses;
-                                summary.merge(&p.summary);
-                                laid_out.push(p.data);
-                            }
-                            Some((poses, encoder.encode(laid_out)))
-                        },
-                    )
-                });
-                if let Some((poses, encoded)) = encoded {
-                    progress.inc(poses);
-                    let e = encoded?;
-                    if !e.is_empty() && tx.send(Some(e)).is_err() {
-                        // the writer failed: its error is the one to report
-                        return Ok(());
-                    }
+                let rest = pipeline.encoder.lock().map_err(|_| anyhow!("the encoder panicked"))?.flush()?;
+                if pipeline.tx.send(Some(rest)).is_ok() {
+                    let _ = pipeline.tx.send(None);
                 }
-                pending = window?;
-                if pending.is_none() {
-                    break;
-                }
-                lo = hi;
-            }
-            if stop.load(Ordering::SeqCst) {
-                return Err(Interrupted.into());
-            }
-            let rest = pool.install(|| encoder.flush())?;
-            if tx.send(Some(rest)).is_ok() {
-                let _ = tx.send(None);
-            }
-            Ok(())
-        })();
-        drop(tx);
+                Ok(())
+            })
+        });
+        drop(pipeline);
         let written = writer_thread.join().map_err(|_| anyhow!("the writer thread panicked"))?;
         computed?;
         written
     })?;
     Ok(summary)
+}
+
+/// The windows waiting for the encoder.
+#[derive(Default)]
+struct Queue {
+    /// Each window's poses and laid-out pieces, in order.
+    windows: VecDeque<(u64, Vec<Prepared>)>,
+    /// Whether an encoding task is running (it takes the windows in order until none is left).
+    active: bool,
+    /// The encoding failed.
+    error: Option<anyhow::Error>,
+    /// The writer thread stopped taking output.
+    closed: bool,
+}
+
+/// The encoding side of [`run`].
+struct Pipeline<'a> {
+    queue: Mutex<Queue>,
+    encoder: Mutex<Box<dyn Encoder>>,
+    tx: SyncSender<Option<Vec<Encoded>>>,
+    progress: &'a ProgressBar,
+}
+
+impl Pipeline<'_> {
+    fn lock(&self) -> MutexGuard<'_, Queue> {
+        self.queue.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// The encoding task: the queued windows in order, until none is left.
+    fn drive(&self) {
+        loop {
+            let (poses, window) = {
+                let mut q = self.lock();
+                match q.windows.pop_front() {
+                    Some(w) if q.error.is_none() && !q.closed => w,
+                    _ => {
+                        q.windows.clear();
+                        q.active = false;
+                        return;
+                    }
+                }
+            };
+            let encoded = match self.encoder.lock() {
+                Ok(mut e) => e.encode(window),
+                Err(_) => Err(anyhow!("the encoder panicked")),
+            };
+            match encoded {
+                Ok(e) => {
+                    self.progress.inc(poses);
+                    if !e.is_empty() && self.tx.send(Some(e)).is_err() {
+                        self.lock().closed = true;
+                    }
+                }
+                Err(e) => self.lock().error = Some(e),
+            }
+        }
+    }
+
+    /// Help with the pool's tasks until `done` holds of the queue; `Ok(false)` if the
+    /// writer thread stopped, the encoding's error if it failed.
+    fn wait(&self, done: impl Fn(&Queue) -> bool) -> Result<bool> {
+        loop {
+            {
+                let mut q = self.lock();
+                if let Some(e) = q.error.take() {
+                    return Err(e);
+                }
+                if q.closed {
+                    return Ok(false);
+                }
+                if done(&q) {
+                    return Ok(true);
+                }
+            }
+            if !matches!(rayon::yield_now(), Some(rayon::Yield::Executed)) {
+                std::thread::yield_now();
+            }
+        }
+    }
 }
 
 /// Pose ids per parallel task of a window (whole warm-start blocks).
@@ -235,6 +322,59 @@ mod tests {
         let mut one = Summary::default();
         one.add_all(&(3..40).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect::<Vec<_>>());
         assert_eq!(s, one);
+    }
+
+    /// Windows queued for the encoding task arrive in order on any thread count, and the
+    /// summary is the one of a single pass.
+    #[test]
+    fn many_windows_arrive_in_order_on_one_and_two_threads() {
+        let p = Platform::default_platform();
+        let grid = Grid::parse("x=-0.3:0.3:31,y=-0.3:0.3:31,yaw=-20:20:200", &p.home).unwrap();
+        let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
+        let ids = 77..grid.len() - 5;
+        assert!(ids.end - ids.start > (QUEUED as u64 + 3) * WINDOW);
+        let mut rows = Vec::new();
+        e.evaluate_ids(&grid, ids.clone(), &mut rows).unwrap();
+        let mut one = Summary::default();
+        one.add_all(&rows);
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let (log, writer) = recorder();
+            let s =
+                run(&e, &grid, ids.clone(), &pool, writer, &ProgressBar::hidden(), &AtomicBool::new(false)).unwrap();
+            let (got, finished) = log.lock().unwrap().clone();
+            assert!(got == ids.clone().collect::<Vec<_>>() && finished, "{threads} threads");
+            assert_eq!(s, one, "{threads} threads");
+        }
+    }
+
+    /// Fails on its third window.
+    struct Failing(usize);
+
+    impl Encoder for Failing {
+        fn encode(&mut self, _: Vec<Prepared>) -> Result<Vec<Encoded>> {
+            self.0 += 1;
+            if self.0 == 3 { Err(anyhow!("disk on fire")) } else { Ok(vec![Encoded::Bytes(Vec::new())]) }
+        }
+        fn flush(&mut self) -> Result<Vec<Encoded>> {
+            Ok(Vec::new())
+        }
+    }
+
+    #[test]
+    fn an_encoding_error_stops_the_sweep_unfinished() {
+        let p = Platform::default_platform();
+        let grid = Grid::parse("x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:2000", &p.home).unwrap();
+        let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let (log, mut writer) = recorder();
+            writer.encoder = Box::new(Failing(0));
+            let err = run(&e, &grid, 0..grid.len(), &pool, writer, &ProgressBar::hidden(), &AtomicBool::new(false))
+                .unwrap_err();
+            assert!(err.to_string().contains("disk on fire"), "{err}");
+            assert!(!log.lock().unwrap().1, "finish must not run after an error");
+        }
     }
 
     #[test]
