@@ -10,6 +10,9 @@
 //!   solves. With proportional damping the decay rate of a mode rises with μ until
 //!   `ξμ = 2`, then falls, so the slowest decay is at `μ_min` or `μ_max`; the least damping
 //!   ratio `ξμ/2` is at `μ_min`.
+//! - One pose per SIMD lane ([`crate::lanes`]): the code is generic over `pulp::Simd`, run
+//!   with AVX2 on four poses at once when the CPU has it, with the same bits per pose as
+//!   the scalar instance.
 
 #![allow(
     clippy::inline_always,
