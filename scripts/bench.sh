@@ -170,6 +170,8 @@ kernel fast
 k_warm=$kernel_rate
 kernel cold
 k_cold=$kernel_rate
+kernel poses
+k_poses=$kernel_rate
 kernel full
 k_full=$kernel_rate
 
@@ -193,6 +195,17 @@ rm -f "$out/check.parquet"
 load_end=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # --- report --------------------------------------------------------------------------------
+# the kernel's lane code must be inlined where pulp enables AVX2: an intrinsic left as a
+# call means a closure or helper was compiled out of line (slow, and easy to miss)
+if ! grep -qw avx2 /proc/cpuinfo; then
+  simd="no AVX2 on this CPU: the scalar instance of the kernel"
+elif ! command -v objdump >/dev/null; then
+  simd="AVX2 (objdump not installed: inlining not checked)"
+elif objdump -d --no-show-raw-insn "$bin" | grep -q 'call.*core_arch.*x86.*avx'; then
+  simd="AVX2, but WARNING: AVX intrinsics are called out of line in $bin (the lane code is not inlined)"
+else
+  simd="AVX2, 4 lanes (intrinsics inlined: checked with objdump)"
+fi
 cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
 {
   echo "# stewart-sweep benchmark"
@@ -201,6 +214,7 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo
   echo "- CPU: $cpu, $(nproc) cores available; load average $load_start at start, $load_end at end"
   echo "- $(rustc --version); release profile (fat LTO, 1 codegen unit)"
+  echo "- SIMD: $simd"
   echo "- $np_config; OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for numpy"
   echo "- big grid \`$grid\`; numpy grid \`$numpy_grid\`"
   echo
@@ -216,6 +230,7 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
   echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"
   echo "| kernel alone, 1 thread, each pose cold (\`kernel_loop ... cold\`, best of 3) | $(us "$k_cold") µs/pose |"
+  echo "| the same poses cold, four at a time in SIMD lanes (\`kernel_loop ... poses\`, Python's \`evaluate\`, best of 3) | $(us "$k_poses") µs/pose |"
   echo "| full analysis, 1 thread (\`kernel_loop ... full\`, best of 3) | $(us "$k_full") µs/pose |"
   echo "| peak RSS, $(sci "$n_small") -> $(sci "$n_big") poses | $rss_small -> $rss_big MiB |"
   echo "| numpy peak RSS ($(sci "$n_numpy") poses, 65536-pose chunks) | $rss_numpy MiB |"

@@ -176,3 +176,48 @@ fn evaluate_ids_errors_and_the_full_analysis_path() {
         assert_eq!(out.len(), 2);
     }
 }
+
+/// `evaluate_poses` (lanes of arbitrary poses, cold) gives `evaluate`'s rows bit for bit,
+/// for the fast kernel in three frames and for the full analysis, with unreachable poses
+/// among them and any count (partial last lanes); a non-finite coordinate is an error
+/// naming the first such pose, and `out` is left as it was.
+#[test]
+fn evaluate_poses_equals_evaluate_pose_by_pose() {
+    let mut r = rng(21);
+    let p = Platform::default_platform();
+    let coords: Vec<[f64; 6]> = (0..203)
+        .map(|_| {
+            let w = if r.random_bool(0.2) { 0.4 } else { 0.05 };
+            [
+                r.random_range(-w..w),
+                r.random_range(-w..w),
+                p.home.position.z + r.random_range(-w..w),
+                r.random_range(-8.0..8.0),
+                r.random_range(-8.0..8.0),
+                r.random_range(-20.0..20.0),
+            ]
+        })
+        .collect();
+    let evaluators = [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform]
+        .map(|f| Evaluator::for_columns(p.clone(), f, &DEFAULT_COLUMNS))
+        .into_iter()
+        .chain([Evaluator::new(p.clone(), FrameChoice::Com)]);
+    for ev in evaluators {
+        for n in [0, 1, 3, 4, 5, 203] {
+            let mut got = vec![ev.evaluate(99, coords[0]).unwrap()];
+            ev.evaluate_poses(7, &coords[..n], &mut got).unwrap();
+            let want: Vec<Row> = coords[..n].iter().zip(7..).map(|(c, id)| ev.evaluate(id, *c).unwrap()).collect();
+            assert!(got[1..] == want[..], "{} poses, fast {}, {}", n, ev.is_fast(), ev.frame().name());
+        }
+        let mut all = Vec::new();
+        ev.evaluate_poses(0, &coords, &mut all).unwrap();
+        assert!(all.iter().any(|r| !r.reachable) && all.iter().any(|r| r.values.is_some()));
+        let mut bad = coords[..9].to_vec();
+        bad[6][4] = f64::NAN;
+        bad[8][0] = f64::INFINITY;
+        let mut out = all.clone();
+        let err = ev.evaluate_poses(100, &bad, &mut out).unwrap_err().to_string();
+        assert!(err.contains("pose 106") && err.contains("pitch"), "{err}");
+        assert!(out == all);
+    }
+}

@@ -1,8 +1,9 @@
 //! Runs the default-column kernel over a grid: a fixed workload for profilers
-//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|full]`:
+//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full]`:
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
-//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate`, `full` the
-//! full analysis. Prints the poses per second, and in builds with debug assertions the
+//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate`, `poses` the
+//! same poses cold but in lanes through `Evaluator::evaluate_poses` (what Python's
+//! `evaluate` runs), `full` the full analysis. Prints the poses per second, and in builds with debug assertions the
 //! extreme-eigenvalue iteration counts.
 use std::time::Instant;
 
@@ -15,10 +16,10 @@ fn main() -> Result<(), stewart_vib::Error> {
     let p = Platform::default_platform();
     let g = Grid::parse(&spec, &p.home)?;
     let ev = match mode.as_str() {
-        "fast" | "cold" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
+        "fast" | "cold" | "poses" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
         "full" => Evaluator::new(p, FrameChoice::Com),
         other => {
-            return Err(stewart_vib::Error::invalid("mode", format!("{other:?}"), "must be fast, cold or full"));
+            return Err(stewart_vib::Error::invalid("mode", format!("{other:?}"), "must be fast, cold, poses or full"));
         }
     };
     let mut acc = 0.0;
@@ -31,6 +32,17 @@ fn main() -> Result<(), stewart_vib::Error> {
     if mode == "cold" {
         for id in 0..g.len() {
             add(&ev.evaluate(id, g.coordinates(id))?);
+        }
+    } else if mode == "poses" {
+        let mut rows = Vec::new();
+        let mut lo = 0;
+        while lo < g.len() {
+            let hi = g.len().min(lo + 1024);
+            let coordinates: Vec<[f64; 6]> = (lo..hi).map(|id| g.coordinates(id)).collect();
+            rows.clear();
+            ev.evaluate_poses(lo, &coordinates, &mut rows)?;
+            rows.iter().for_each(&mut add);
+            lo = hi;
         }
     } else {
         // in windows, as a sweep would: a bounded buffer, aligned on the warm-start blocks

@@ -440,48 +440,116 @@ impl Evaluator {
                         Err(_) => chains[j] = Chain::default(),
                     }
                 }
-                if !valid.iter().any(|&v| v) {
-                    continue;
-                }
-                // idle lanes repeat a valid pose (computed, discarded)
-                let first = valid.iter().position(|&v| v).unwrap_or(0);
-                for j in 0..MAX_LANES {
-                    if !valid[j] {
-                        (poses[j], which[j]) = (poses[first], which[first]);
-                    }
-                }
-                let (located, lengths, reachable) = self.locate_lanes(s, &poses);
-                let mut live = [false; MAX_LANES];
-                let mut starts = [[f64::NAN; 3]; MAX_LANES];
-                for j in (0..MAX_LANES).filter(|&j| valid[j]) {
-                    live[j] = reachable[j];
-                    if live[j] {
-                        starts[j] = chains[j].starts();
-                    } else {
-                        chains[j] = Chain::default();
-                    }
-                    let (id, coordinates) = which[j];
-                    if let Some(k) = id.checked_sub(ids.start) {
-                        // in place: the row holds no values yet
-                        let row = &mut rows[k as usize];
-                        (row.pose_id, row.coordinates, row.leg_lengths, row.reachable) =
-                            (id, coordinates, lengths[j], reachable[j]);
-                    }
-                }
-                if !live.iter().any(|&v| v) {
-                    continue;
-                }
-                let mut values = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
-                kernel.evaluate_lanes(s, &located, &poses, live, &starts, &mut values)?;
-                for j in (0..MAX_LANES).filter(|&j| live[j]) {
-                    let (v, raw) = &values[j];
-                    chains[j].push(*raw);
-                    let id = which[j].0;
-                    if id >= ids.start {
-                        rows[(id - ids.start) as usize].values = Some(kernel_row_values(v));
-                    }
-                }
+                self.step_lanes(s, kernel, &mut poses, &mut which, valid, &mut chains, rows, ids.start)?;
             }
+        }
+        Ok(())
+    }
+
+    /// One step of the lanes: lane `j` (where `valid[j]`) is pose `poses[j]` of id and
+    /// coordinates `which[j]`, warm-started from `chains[j]` (then appended to it, or the
+    /// chain emptied where the pose is unreachable). The row of an id `≥ base` is filled in
+    /// `rows[id − base]`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn step_lanes<S: pulp::Simd>(
+        &self,
+        s: S,
+        kernel: &Kernel,
+        poses: &mut [Pose; MAX_LANES],
+        which: &mut [(u64, [f64; 6]); MAX_LANES],
+        valid: [bool; MAX_LANES],
+        chains: &mut [Chain; MAX_LANES],
+        rows: &mut [Row],
+        base: u64,
+    ) -> Result<()> {
+        let Some(first) = valid.iter().position(|&v| v) else { return Ok(()) };
+        // idle lanes repeat a valid pose (computed, discarded)
+        for j in 0..MAX_LANES {
+            if !valid[j] {
+                (poses[j], which[j]) = (poses[first], which[first]);
+            }
+        }
+        let (located, lengths, reachable) = self.locate_lanes(s, poses);
+        let mut live = [false; MAX_LANES];
+        let mut starts = [[f64::NAN; 3]; MAX_LANES];
+        for j in (0..MAX_LANES).filter(|&j| valid[j]) {
+            live[j] = reachable[j];
+            if live[j] {
+                starts[j] = chains[j].starts();
+            } else {
+                chains[j] = Chain::default();
+            }
+            let (id, coordinates) = which[j];
+            if let Some(k) = id.checked_sub(base) {
+                // in place: the row holds no values yet
+                let row = &mut rows[k as usize];
+                (row.pose_id, row.coordinates, row.leg_lengths, row.reachable) =
+                    (id, coordinates, lengths[j], reachable[j]);
+            }
+        }
+        if !live.iter().any(|&v| v) {
+            return Ok(());
+        }
+        let mut values = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
+        kernel.evaluate_lanes(s, &located, poses, live, &starts, &mut values)?;
+        for j in (0..MAX_LANES).filter(|&j| live[j]) {
+            let (v, raw) = &values[j];
+            chains[j].push(*raw);
+            if let Some(k) = which[j].0.checked_sub(base) {
+                rows[k as usize].values = Some(kernel_row_values(v));
+            }
+        }
+        Ok(())
+    }
+
+    /// Append the rows of the poses at grid coordinates `coordinates` (as
+    /// [`Evaluator::evaluate`]'s, pose ids `first_id`, `first_id + 1`, …) to `out`: the same
+    /// rows as [`Evaluator::evaluate`] on each, bit for bit (cold, no warm start), several
+    /// at a time in SIMD lanes. On an error (the first pose's that fails, in order) `out`
+    /// is left as it was.
+    pub fn evaluate_poses(&self, first_id: u64, coordinates: &[[f64; 6]], out: &mut Vec<Row>) -> Result<()> {
+        let before = out.len();
+        let done = match &self.kernel {
+            None => coordinates
+                .iter()
+                .zip(first_id..)
+                .try_for_each(|(c, id)| self.evaluate(id, *c).map(|row| out.push(row))),
+            Some(kernel) => {
+                out.resize(before + coordinates.len(), placeholder_row());
+                let rows = &mut out[before..];
+                kernel.arch.dispatch(Poses { ev: self, kernel, first_id, coordinates, rows })
+            }
+        };
+        if done.is_err() {
+            out.truncate(before);
+            // one pose at a time, in order, for the first failing pose's error
+            let first = coordinates.iter().zip(first_id..).find_map(|(c, id)| self.evaluate(id, *c).err());
+            return Err(first.unwrap_or_else(|| done.unwrap_err()));
+        }
+        done
+    }
+
+    /// [`Evaluator::evaluate_poses`] with the fast kernel: lanes of consecutive poses.
+    #[inline(always)]
+    fn poses_lanes<S: pulp::Simd>(
+        &self,
+        s: S,
+        kernel: &Kernel,
+        first_id: u64,
+        coordinates: &[[f64; 6]],
+        rows: &mut [Row],
+    ) -> Result<()> {
+        for (k, chunk) in coordinates.chunks(F::<S>::LANES).enumerate() {
+            let mut poses = [Pose::default(); MAX_LANES];
+            let mut which = [(0u64, [0.0; 6]); MAX_LANES];
+            let mut valid = [false; MAX_LANES];
+            for (j, c) in chunk.iter().enumerate() {
+                let id = first_id + (k * F::<S>::LANES + j) as u64;
+                (poses[j], which[j], valid[j]) = (finite_pose(id, *c)?, (id, *c), true);
+            }
+            let mut cold = [Chain::default(); MAX_LANES];
+            self.step_lanes(s, kernel, &mut poses, &mut which, valid, &mut cold, rows, first_id)?;
         }
         Ok(())
     }
@@ -515,9 +583,10 @@ impl Evaluator {
         for i in 0..6 {
             // p + R b − a
             let (b, a) = (self.platform.platform_joints[i], self.platform.base_joints[i]);
-            let l: [F<S>; 3] = std::array::from_fn(|r| {
-                pos[r] + (rotation[r][0] * b.x + rotation[r][1] * b.y + rotation[r][2] * b.z) - a[r]
-            });
+            let mut l = [F::splat(s, 0.0); 3];
+            for r in 0..3 {
+                l[r] = pos[r] + (rotation[r][0] * b.x + rotation[r][1] * b.y + rotation[r][2] * b.z) - a[r];
+            }
             let length = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
             // Legs::in_stroke, lane by lane
             reachable = reachable & length.gt(F::splat(s, MIN_LEG_LENGTH));
@@ -560,6 +629,24 @@ impl pulp::WithSimd for Blocks<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, s: S) -> Result<()> {
         self.ev.append_blocks(s, self.kernel, self.grid, self.ids, self.rows)
+    }
+}
+
+/// [`Evaluator::poses_lanes`] for [`pulp::Arch::dispatch`].
+struct Poses<'a> {
+    ev: &'a Evaluator,
+    kernel: &'a Kernel,
+    first_id: u64,
+    coordinates: &'a [[f64; 6]],
+    rows: &'a mut [Row],
+}
+
+impl pulp::WithSimd for Poses<'_> {
+    type Output = Result<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, s: S) -> Result<()> {
+        self.ev.poses_lanes(s, self.kernel, self.first_id, self.coordinates, self.rows)
     }
 }
 

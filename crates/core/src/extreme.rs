@@ -192,7 +192,10 @@ pub(crate) fn tridiagonalize_lanes<S: Simd, const L: usize>(s: S, a: [Lower<S>; 
     reflect::<S, 1, L>(s, &mut a, &mut d, &mut e);
     reflect::<S, 2, L>(s, &mut a, &mut d, &mut e);
     reflect::<S, 3, L>(s, &mut a, &mut d, &mut e);
-    std::array::from_fn(|l| {
+    // (loops, not `array::from_fn`, here and in all lane code: LLVM may leave a closure
+    // called from `from_fn` out of line, compiled without the instruction set)
+    let mut out = [Tridiagonals { d: [zero; N], e2: [zero; N], e: [zero; N] }; L];
+    for l in 0..L {
         let (mut d, mut e, a) = (d[l], e[l], &a[l]);
         d[N - 2] = a[N - 2][N - 2];
         d[N - 1] = a[N - 1][N - 1];
@@ -204,8 +207,9 @@ pub(crate) fn tridiagonalize_lanes<S: Simd, const L: usize>(s: S, a: [Lower<S>; 
             let negligible = e[k].abs().le((d[k].abs() + d[k + 1].abs()) * f64::EPSILON);
             e2[k] = M::select(negligible, zero, e[k] * e[k]);
         }
-        Tridiagonals { d, e2, e }
-    })
+        out[l] = Tridiagonals { d, e2, e };
+    }
+    out
 }
 
 /// Householder step `K` of each lane: reflect column `K` below the diagonal onto `e[K]·e₁`
@@ -459,20 +463,30 @@ fn lockstep_min<S: Simd, const L: usize>(
 ) -> ([F<S>; L], M<S>) {
     let n = N as f64;
     let zero = F::splat(s, 0.0);
-    let scale: [F<S>; L] = std::array::from_fn(|l| ts[l].norm_bound());
-    let cold: [F<S>; L] = std::array::from_fn(|l| ts[l].gershgorin_below(signs[l], scale[l]));
-    let warm: [M<S>; L] = std::array::from_fn(|l| starts[l].is_finite() & starts[l].gt(cold[l]));
-    // a rejected warm start falls back on the Gershgorin start, as a passed pair step does
-    // on the plain step: `cand` is evaluated, `safe` (where `has_safe`) is the fallback
-    let mut cand: [F<S>; L] = std::array::from_fn(|l| M::select(warm[l], starts[l], cold[l]));
+    let no = M::splat(s, false);
+    let (mut scale, mut cold, mut warm, mut cand) = ([zero; L], [zero; L], [no; L], [zero; L]);
+    for l in 0..L {
+        scale[l] = ts[l].norm_bound();
+        cold[l] = ts[l].gershgorin_below(signs[l], scale[l]);
+        warm[l] = starts[l].is_finite() & starts[l].gt(cold[l]);
+        // a rejected warm start falls back on the Gershgorin start, as a passed pair step
+        // does on the plain step: `cand` is evaluated, `safe` (where `has_safe`) is the
+        // fallback
+        cand[l] = M::select(warm[l], starts[l], cold[l]);
+    }
     let mut safe = cold;
     let mut has_safe = warm;
     let mut done = [!live; L];
     let mut x = [zero; L];
     count(|c| c.eigenvalues += (L * count_lanes(live)) as u64);
     for round in 0..200 {
-        let active: [M<S>; L] = done.map(|d| !d);
-        if !active.iter().any(|a| a.any()) {
+        let mut active = [no; L];
+        let mut any = false;
+        for l in 0..L {
+            active[l] = !done[l];
+            any |= active[l].any();
+        }
+        if !any {
             break;
         }
         count(|c| {
@@ -480,13 +494,16 @@ fn lockstep_min<S: Simd, const L: usize>(
             c.evaluations += active.iter().map(|&a| count_lanes(a) as u64).sum::<u64>();
         });
         // evaluate every lane's candidate, the recurrences interleaved
-        let mut q: [F<S>; L] = std::array::from_fn(|l| ts[l].d[0] * signs[l] - cand[l]);
-        let mut ok: [M<S>; L] = std::array::from_fn(|l| q[l].gt(zero));
+        let (mut q, mut ok, mut r, mut g, mut h) = ([zero; L], [no; L], [zero; L], [zero; L], [zero; L]);
         let mut q1 = [F::splat(s, -1.0); L];
         let mut q2 = [zero; L];
-        let mut r: [F<S>; L] = q.map(|q| F::splat(s, 1.0) / q);
-        let mut g: [F<S>; L] = std::array::from_fn(|l| q1[l] * r[l]);
-        let mut h: [F<S>; L] = g.map(|g| g * g);
+        for l in 0..L {
+            q[l] = ts[l].d[0] * signs[l] - cand[l];
+            ok[l] = q[l].gt(zero);
+            r[l] = F::splat(s, 1.0) / q[l];
+            g[l] = q1[l] * r[l];
+            h[l] = g[l] * g[l];
+        }
         for k in 1..N {
             for l in 0..L {
                 let b2 = ts[l].e2[k - 1];

@@ -195,17 +195,22 @@ impl Kernel {
         // the com frame's axes F = R·P (P: the principal axes)
         let rot = &located.rotation;
         let pa = *self.payload.principal_axes().matrix();
-        let axes: [[F<S>; 3]; 3] = std::array::from_fn(|r| {
-            std::array::from_fn(|c| rot[r][0] * pa[(0, c)] + rot[r][1] * pa[(1, c)] + rot[r][2] * pa[(2, c)])
-        });
+        let mut axes = [[zero; 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                axes[r][c] = rot[r][0] * pa[(0, c)] + rot[r][1] * pa[(1, c)] + rot[r][2] * pa[(2, c)];
+            }
+        }
         // K in the com frame, lower triangle, from wrenches (b' × u; u): b' = Pᵀ(b − c) the
         // platform joint from the centre of mass, u = Fᵀ l/|l| the leg's unit vector
         let mut k: Lower<S> = [[zero; 6]; 6];
         for (i, l) in located.legs.iter().enumerate() {
             let b = self.b_com[i];
             let inv = F::splat(s, 1.0) / located.lengths[i];
-            let u: [F<S>; 3] =
-                std::array::from_fn(|c| (axes[0][c] * l[0] + axes[1][c] * l[1] + axes[2][c] * l[2]) * inv);
+            let mut u = [zero; 3];
+            for c in 0..3 {
+                u[c] = (axes[0][c] * l[0] + axes[1][c] * l[1] + axes[2][c] * l[2]) * inv;
+            }
             let w = [u[2] * b.y - u[1] * b.z, u[0] * b.z - u[2] * b.x, u[1] * b.x - u[0] * b.y, u[0], u[1], u[2]];
             for r in 0..6 {
                 let kw = w[r] * self.k[i];

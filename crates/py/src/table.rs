@@ -204,16 +204,22 @@ pub(crate) fn evaluate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let columns = columns_arg(columns)?;
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
+    // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
+    // at a time in SIMD lanes
     let rows = |range: std::ops::Range<usize>| {
-        range
-            .into_par_iter()
-            .map(|i| {
-                let p = poses[i];
-                evaluator
-                    .evaluate(i as u64, [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
+        poses[range.clone()]
+            .par_chunks(PIECE as usize)
+            .enumerate()
+            .map(|(k, chunk)| {
+                let coordinates: Vec<[f64; 6]> = chunk
+                    .iter()
+                    .map(|p| [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
+                    .collect();
+                let mut out = Vec::with_capacity(chunk.len());
+                let first = (range.start + k * PIECE as usize) as u64;
+                evaluator.evaluate_poses(first, &coordinates, &mut out).map(|()| out)
             })
-            .collect::<stewart_vib::Result<Vec<Row>>>()
-            .map(|rows| vec![rows])
+            .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
     run(py, poses.len(), &rows, &columns, threads)
 }
