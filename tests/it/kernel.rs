@@ -221,3 +221,31 @@ fn evaluate_poses_equals_evaluate_pose_by_pose() {
         assert!(out == all);
     }
 }
+
+/// The sweep's rows (`evaluate_ids`, `evaluate_poses`) are the same bits whether the lanes
+/// run on this CPU's SIMD instruction set or on the scalar instance (one lane), in three
+/// frames, over a grid with unreachable poses and line wraps inside the warm-start blocks,
+/// for random splits of the ids.
+#[test]
+fn rows_are_the_same_bits_on_every_instruction_set() {
+    let mut r = rng(22);
+    let p = Platform::default_platform();
+    let g = Grid::parse("x=-0.35:0.35:9,y=-0.2:0.2:5,yaw=-30:30:37", &p.home).unwrap();
+    for frame in [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform] {
+        let simd = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
+        let scalar = simd.clone().with_scalar_lanes();
+        let whole = rows(&simd, &g, 0..g.len());
+        assert!(whole == rows(&scalar, &g, 0..g.len()), "{}", frame.name());
+        assert!(whole.iter().any(|r| !r.reachable) && whole.iter().filter(|r| r.reachable).count() > 500);
+        for _ in 0..20 {
+            let lo = r.random_range(0..g.len());
+            let hi = r.random_range(lo..=g.len());
+            assert!(rows(&scalar, &g, lo..hi) == whole[lo as usize..hi as usize], "{lo}..{hi}");
+        }
+        let coords: Vec<[f64; 6]> = (0..g.len()).map(|id| g.coordinates(id)).collect();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        simd.evaluate_poses(0, &coords, &mut a).unwrap();
+        scalar.evaluate_poses(0, &coords, &mut b).unwrap();
+        assert!(a == b, "{}", frame.name());
+    }
+}

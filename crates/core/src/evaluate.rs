@@ -322,6 +322,17 @@ impl Evaluator {
         self.frame
     }
 
+    /// This evaluator running its lane code on the scalar instance (one pose per lane)
+    /// whatever the CPU has: for tests that the rows are the same bits on every
+    /// instruction set. Not part of the stable API.
+    #[doc(hidden)]
+    pub fn with_scalar_lanes(mut self) -> Self {
+        if let Some(k) = &mut self.kernel {
+            k.arch = pulp::Arch::Scalar;
+        }
+        self
+    }
+
     /// Whether the fast default-column kernel is in use.
     pub fn is_fast(&self) -> bool {
         self.kernel.is_some()
