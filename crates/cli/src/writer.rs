@@ -102,7 +102,9 @@ fn parquet_properties(columns: &[Column], metadata: Vec<(String, String)>) -> Re
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
         .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
-    // no dictionary anywhere: floats and pose ids are (nearly) all distinct, booleans are
+    // pose ids: consecutive, so delta-packed they take next to no bytes and leave zstd
+    // nothing to do (measured: 5 % of the sweep's instructions, 2.4 % of the file).
+    // No dictionary anywhere: floats and pose ids are (nearly) all distinct, booleans are
     // bit-packed anyway; statistics per column chunk (row group), enough for readers to
     // skip row groups, at a fraction of the cost of per-page statistics (measured)
     props = props.set_dictionary_enabled(false).set_statistics_enabled(EnabledStatistics::Chunk);
@@ -115,6 +117,8 @@ fn parquet_properties(columns: &[Column], metadata: Vec<(String, String)>) -> Re
         // Grid coordinates repeat whole values and compress best as they are.
         if c.column_type() == ColumnType::Float64 && !matches!(c, Column::Coord(_)) {
             props = props.set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT);
+        } else if c == &Column::PoseId {
+            props = props.set_column_encoding(path, Encoding::DELTA_BINARY_PACKED);
         }
     }
     Ok(props.build())
@@ -511,13 +515,14 @@ mod tests {
         assert_eq!(sizes, [16, 16, 16, 16, 16, 16, 9]);
         let kv = meta.file_metadata().key_value_metadata().unwrap();
         assert!(kv.iter().any(|k| k.key == "stewart_vib.test" && k.value.as_deref() == Some("yes")));
-        // computed floats byte-stream split, coordinates plain
+        // computed floats byte-stream split, pose ids delta-packed, coordinates plain
         let enc = |name: &str| {
             let i = cols.iter().position(|c| c.name() == name).unwrap();
             meta.row_group(0).column(i).encodings().collect::<Vec<_>>()
         };
         assert!(enc("f_min_hz").contains(&Encoding::BYTE_STREAM_SPLIT), "{:?}", enc("f_min_hz"));
-        assert!(!enc("x_m").contains(&Encoding::BYTE_STREAM_SPLIT), "{:?}", enc("x_m"));
+        assert!(enc("pose_id").contains(&Encoding::DELTA_BINARY_PACKED), "{:?}", enc("pose_id"));
+        assert!(enc("x_m") == [Encoding::PLAIN, Encoding::RLE] || enc("x_m") == [Encoding::PLAIN], "{:?}", enc("x_m"));
         let mut seen = 0;
         for batch in builder.build().unwrap() {
             let batch = batch.unwrap();
