@@ -15,8 +15,7 @@ use crate::grid::{Grid, pose_from_coordinates};
 use pulp::{Scalar, WithSimd};
 
 use crate::kernel::{Chain, DefaultValues, Kernel, Located};
-use crate::lanes::{F, M, MAX_LANES};
-use crate::legs::MIN_LEG_LENGTH;
+use crate::lanes::{F, MAX_LANES};
 use crate::platform::Platform;
 use crate::pose::Pose;
 
@@ -587,8 +586,6 @@ impl Evaluator {
         }
         let rotation = rot.map(|r| r.map(|x| F::load(s, &x)));
         let pos = pos.map(|x| F::load(s, &x));
-        let stroke = &self.platform.legs;
-        let mut reachable = M::splat(s, true);
         let mut legs = [[F::splat(s, 0.0); 3]; 6];
         let mut lengths = [F::splat(s, 0.0); 6];
         for i in 0..6 {
@@ -598,20 +595,14 @@ impl Evaluator {
             for r in 0..3 {
                 l[r] = pos[r] + (rotation[r][0] * b.x + rotation[r][1] * b.y + rotation[r][2] * b.z) - a[r];
             }
-            let length = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-            // Legs::in_stroke, lane by lane
-            reachable = reachable & length.gt(F::splat(s, MIN_LEG_LENGTH));
-            if let Some(lo) = stroke.length_min {
-                reachable = reachable & length.ge(F::splat(s, lo));
-            }
-            if let Some(hi) = stroke.length_max {
-                reachable = reachable & length.le(F::splat(s, hi));
-            }
-            (legs[i], lengths[i]) = (l, length);
+            (legs[i], lengths[i]) = (l, (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt());
         }
         let stored = lengths.map(F::store);
-        let per_lane = std::array::from_fn(|j| std::array::from_fn(|i| stored[i][j]));
-        (Located { rotation, legs, lengths }, per_lane, reachable.lanes())
+        let per_lane: [[f64; 6]; MAX_LANES] = std::array::from_fn(|j| std::array::from_fn(|i| stored[i][j]));
+        // the one reachability rule, per lane
+        let reachable =
+            std::array::from_fn(|j| j < F::<S>::LANES && per_lane[j].iter().all(|&l| self.platform.legs.in_stroke(l)));
+        (Located { rotation, legs, lengths }, per_lane, reachable)
     }
 }
 

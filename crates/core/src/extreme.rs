@@ -143,7 +143,7 @@ impl<S: Simd> Tridiagonals<S> {
         !split
     }
 
-    /// [`Tridiagonal::norm_bound`], per lane.
+    /// A bound on the norm (the largest Gershgorin radius plus centre), per lane.
     #[inline(always)]
     fn norm_bound(&self) -> F<S> {
         let zero = F::splat(self.d[0].simd(), 0.0);
@@ -155,14 +155,14 @@ impl<S: Simd> Tridiagonals<S> {
         s
     }
 
-    /// [`Tridiagonal::gershgorin_below`] of the whole matrix, per lane.
+    /// A Gershgorin lower bound of the block `[lo, hi)` of `sign·T`, nudged below, per lane.
     #[inline(always)]
-    fn gershgorin_below(&self, sign: f64, scale: F<S>) -> F<S> {
+    fn gershgorin_below(&self, lo: usize, hi: usize, sign: f64, scale: F<S>) -> F<S> {
         let zero = F::splat(self.d[0].simd(), 0.0);
         let mut x = F::splat(self.d[0].simd(), f64::INFINITY);
-        for k in 0..N {
-            let l = if k > 0 { self.e[k - 1].abs() } else { zero };
-            let r = if k + 1 < N { self.e[k].abs() } else { zero };
+        for k in lo..hi {
+            let l = if k > lo { self.e[k - 1].abs() } else { zero };
+            let r = if k + 1 < hi { self.e[k].abs() } else { zero };
             x = x.min(self.d[k] * sign - l - r);
         }
         x - scale * 1e-12 - f64::MIN_POSITIVE
@@ -332,24 +332,20 @@ fn laguerre_steps<S: Simd>(s: S, n: f64, x: F<S>, g: F<S>, h: F<S>, scale: F<S>)
 }
 
 impl Tridiagonal {
-    fn norm_bound(&self) -> f64 {
-        let mut s = 0.0f64;
-        for k in 0..N {
-            let l = if k > 0 { self.e[k - 1].abs() } else { 0.0 };
-            s = s.max(self.d[k].abs() + l + self.e[k].abs());
-        }
-        s
+    /// This tridiagonal as the one lane of the scalar instance.
+    fn as_lane(&self) -> Tridiagonals<Scalar> {
+        let splat = |v: &[f64; N]| v.map(|x| F::splat(Scalar::new(), x));
+        Tridiagonals { d: splat(&self.d), e2: splat(&self.e2), e: splat(&self.e) }
     }
 
-    /// A Gershgorin lower bound of the block `[lo, hi)` of `sign·T`, nudged below.
+    /// [`Tridiagonals::norm_bound`] of this one.
+    fn norm_bound(&self) -> f64 {
+        self.as_lane().norm_bound().store()[0]
+    }
+
+    /// [`Tridiagonals::gershgorin_below`] of this one.
     fn gershgorin_below(&self, lo: usize, hi: usize, sign: f64, scale: f64) -> f64 {
-        let mut x = f64::INFINITY;
-        for k in lo..hi {
-            let l = if k > lo { self.e[k - 1].abs() } else { 0.0 };
-            let r = if k + 1 < hi { self.e[k].abs() } else { 0.0 };
-            x = x.min(sign * self.d[k] - l - r);
-        }
-        x - 1e-12 * scale - f64::MIN_POSITIVE
+        self.as_lane().gershgorin_below(lo, hi, sign, F::splat(Scalar::new(), scale)).store()[0]
     }
 
     /// Least eigenvalue of the block `[lo, hi)` (unreduced or not), or `None` if the
@@ -467,7 +463,7 @@ fn lockstep_min<S: Simd, const L: usize>(
     let (mut scale, mut cold, mut warm, mut cand) = ([zero; L], [zero; L], [no; L], [zero; L]);
     for l in 0..L {
         scale[l] = ts[l].norm_bound();
-        cold[l] = ts[l].gershgorin_below(signs[l], scale[l]);
+        cold[l] = ts[l].gershgorin_below(0, N, signs[l], scale[l]);
         warm[l] = starts[l].is_finite() & starts[l].gt(cold[l]);
         // a rejected warm start falls back on the Gershgorin start, as a passed pair step
         // does on the plain step: `cand` is evaluated, `safe` (where `has_safe`) is the
