@@ -86,6 +86,32 @@ fn every_bad_platform_file_names_its_field_and_value() {
             &["geometry", "not both"],
         ),
         ("NaN home", with("position = [0.0, 0.0, 0.6]", "position = [0.0, nan, 0.6]"), &["home.position[1]", "NaN"]),
+        (
+            "six base joints at one point",
+            with(
+                "base_joints = [[0.49, -0.087, 0.0], [0.49, 0.087, 0.0], [-0.17, 0.47, 0.0], [-0.32, 0.38, 0.0], [-0.32, -0.38, 0.0], [-0.17, -0.47, 0.0]]",
+                "base_joints = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]",
+            ),
+            &["geometry:", "cannot hold the platform at the home pose", "geometry.base_joints", "got mu_max/mu_min = "],
+        ),
+        (
+            "six parallel legs at home",
+            with(
+                "platform_joints = [[0.19, -0.23, 0.0], [0.19, 0.23, 0.0], [0.1, 0.28, 0.0], [-0.29, 0.05, 0.0], [-0.29, -0.05, 0.0], [0.1, -0.28, 0.0]]",
+                "platform_joints = [[0.49, -0.087, 0.0], [0.49, 0.087, 0.0], [-0.17, 0.47, 0.0], [-0.32, 0.38, 0.0], [-0.32, -0.38, 0.0], [-0.17, -0.47, 0.0]]",
+            ),
+            &["geometry:", "cannot hold the platform", "position [0, 0, 0.6] m"],
+        ),
+        (
+            "home above the stroke",
+            with("position = [0.0, 0.0, 0.6]", "position = [0.0, 0.0, 2.0]"),
+            &["home:", "leg 1 is 2.0", "outside its stroke", "legs.length_max 0.85 m", "got position [0, 0, 2] m"],
+        ),
+        (
+            "home below the stroke",
+            with("length_min = 0.55", "length_min = 0.7"),
+            &["home:", "leg 1 is 0.6", "legs.length_min 0.7 m"],
+        ),
     ];
     for (what, text, needles) in cases {
         let err = Platform::from_toml_str(&text).expect_err(what);
@@ -102,14 +128,33 @@ fn every_bad_platform_file_names_its_field_and_value() {
 
 #[test]
 fn coincident_joints_are_legal() {
-    // a 6-3 platform: platform joints meet in pairs
-    let text = with(
+    // a 6-3 platform: platform joints meet in pairs (its legs reach 0.89 m at home: a
+    // longer stroke, so that it stands there)
+    let text = with("length_max = 0.85", "length_max = 0.95");
+    let text = text.replacen(
         "platform_joints = [[0.19, -0.23, 0.0], [0.19, 0.23, 0.0], [0.1, 0.28, 0.0], [-0.29, 0.05, 0.0], [-0.29, -0.05, 0.0], [0.1, -0.28, 0.0]]",
         "platform_joints = [[0.3, 0.0, 0.0], [-0.15, 0.26, 0.0], [-0.15, 0.26, 0.0], [-0.15, -0.26, 0.0], [-0.15, -0.26, 0.0], [0.3, 0.0, 0.0]]",
+        1,
     );
     let p = Platform::from_toml_str(&text).unwrap();
     let a = p.analyze(&p.home, stewart_vib::FrameChoice::Com).unwrap();
     assert!(a.modes.mu_min() > 0.0);
+}
+
+#[test]
+fn every_example_platform_loads_and_stands_at_home() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml" || e == "json") {
+            let p = Platform::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let a = p.analyze(&p.home, stewart_vib::FrameChoice::Com).unwrap();
+            assert!(a.reachable && !a.singular, "{}", path.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 2, "only {n} example platforms in {}", dir.display());
 }
 
 #[test]

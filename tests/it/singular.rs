@@ -3,19 +3,21 @@
 use stewart_vib::nalgebra::Vector3;
 use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Legs, Payload, Platform, Pose, Value};
 
-/// Six vertical legs: `W` has rank 3 (no stiffness against x, y translation or yaw).
-fn parallel_legs() -> Platform {
+/// The default geometry without a stroke. At the flat pose (platform in the base plane,
+/// z = 0) its six legs lie in one plane and `W` has rank 3 exactly (no stiffness against
+/// z translation, roll or pitch).
+fn flat_at_zero() -> Platform {
     let d = Platform::default_platform();
-    let b = d.base_joints;
     let payload = Payload::new(50.0, Vector3::new(0.0, 0.0, 0.05), d.payload.inertia).unwrap();
     let legs = Legs::new([2e7; 6], [8e4; 6], None, None).unwrap();
-    Platform::new("parallel", b, b, payload, legs, Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)).unwrap()
+    Platform::new("flat", d.base_joints, d.platform_joints, payload, legs, d.home).unwrap()
 }
 
 #[test]
 fn a_singular_pose_is_flagged_without_nan() {
-    let p = parallel_legs();
-    let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
+    let p = flat_at_zero();
+    let flat = Pose::from_xyz_rpy(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let a = p.analyze(&flat, FrameChoice::Com).unwrap();
     assert!(a.singular, "condition number {}", a.condition_number);
     assert_eq!(a.modes.mu_squared[0], 0.0);
     assert!(a.modes.frequencies_rad_s.iter().all(|f| f.is_finite()));
@@ -23,7 +25,7 @@ fn a_singular_pose_is_flagged_without_nan() {
     assert_eq!(a.overdamping.margin, Some(-4.0));
     assert!(!a.overdamping.overdamped);
     assert!(a.damped.eigenvalues.iter().all(|l| l.re.is_finite() && l.im.is_finite()));
-    let row = Evaluator::new(p.clone(), FrameChoice::Com).evaluate(0, [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]).unwrap();
+    let row = Evaluator::new(p.clone(), FrameChoice::Com).evaluate(0, [0.0; 6]).unwrap();
     for c in Column::all() {
         if let Value::Float64(Some(v)) = row.value(c) {
             assert!(!v.is_nan(), "{} is NaN", c.name());

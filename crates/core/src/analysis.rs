@@ -20,6 +20,14 @@ use crate::pose::Pose;
 /// what decides whether `μ_min` is above round-off. It is also free in the sweep kernel.
 pub const SINGULAR_CONDITION: f64 = 1e6;
 
+/// The singular rule on the extreme `μ²` (clamped at 0): `μ_max/μ_min > SINGULAR_CONDITION`,
+/// or `μ_min = 0`. The one place the rule is written: the full analysis, the sweep kernel
+/// and the platform's home check call it.
+pub(crate) fn is_singular(mu2_min: f64, mu2_max: f64) -> bool {
+    const RATIO_SQ: f64 = SINGULAR_CONDITION * SINGULAR_CONDITION;
+    mu2_min * RATIO_SQ <= mu2_max
+}
+
 /// Everything about one pose.
 #[derive(Clone, Debug)]
 pub struct Analysis {
@@ -74,7 +82,7 @@ impl Platform {
         let inertia = f.matrix_from_base_frame(&self.payload.inertia_base(pose));
         let condition_number = condition_number(&legs.wrenches)?;
         let modes = harmonic_modes(&stiffness, &inertia)?;
-        let singular = modes.mu_squared[0] * SINGULAR_CONDITION * SINGULAR_CONDITION <= modes.mu_squared[5];
+        let singular = is_singular(modes.mu_squared[0], modes.mu_squared[5]);
         let (damped, overdamping) = if let Some(xi) = self.legs.proportional_xi() {
             let d = damped_proportional(&modes, xi);
             let o = overdamping_proportional(&stiffness, &inertia, &modes, xi, singular)?;

@@ -31,9 +31,6 @@ use crate::modes::proportional_pair;
 use crate::platform::{Payload, Platform};
 use crate::pose::Pose;
 
-/// `singular` is flagged when `μ_max/μ_min` exceeds this (see [`crate::SINGULAR_CONDITION`]).
-const SINGULAR_RATIO_SQ: f64 = crate::analysis::SINGULAR_CONDITION * crate::analysis::SINGULAR_CONDITION;
-
 /// The default-column values of one reachable pose.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DefaultValues {
@@ -248,7 +245,7 @@ impl Kernel {
     fn values(&self, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
         let xi = self.xi;
         let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
-        let singular = mu2_min * SINGULAR_RATIO_SQ <= mu2_max;
+        let singular = crate::analysis::is_singular(mu2_min, mu2_max);
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
         let decay = |mu: f64| -proportional_pair(mu, xi).0.re;
         DefaultValues {

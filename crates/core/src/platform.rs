@@ -247,8 +247,9 @@ impl Symmetric {
 }
 
 impl Platform {
-    /// A validated platform. A leg of zero length at the home pose is an error; coincident
-    /// joints (3-3, 6-3 designs) are legal.
+    /// A validated platform. A leg of zero length at the home pose, a leg outside its
+    /// stroke there, and legs that cannot hold the platform there (singular at home) are
+    /// errors; coincident joints of 3-3 and 6-3 designs are legal.
     pub fn new(
         name: impl Into<String>,
         base_joints: [Vec3; 6],
@@ -276,7 +277,61 @@ impl Platform {
                 ));
             }
         }
+        p.check_home()?;
         Ok(p)
+    }
+
+    /// The home pose must be one the platform can stand in: every leg inside its stroke,
+    /// and legs that hold the platform in all six directions there (not singular: the
+    /// leg wrenches span six dimensions). Six base joints at one point, or six parallel
+    /// legs, fail the second test.
+    fn check_home(&self) -> Result<()> {
+        let home = self.home.to_array();
+        let shown = || {
+            let r = |x: f64| x.to_degrees();
+            format!(
+                "position [{}, {}, {}] m, rpy_deg [{}, {}, {}]",
+                home[0],
+                home[1],
+                home[2],
+                r(home[3]),
+                r(home[4]),
+                r(home[5])
+            )
+        };
+        let legs = self.legs_at(&self.home);
+        for (i, &l) in legs.lengths.iter().enumerate() {
+            if !self.legs.in_stroke(l) {
+                let stroke = |b: Option<f64>| b.map_or_else(|| "none".to_owned(), |b| format!("{b} m"));
+                return Err(Error::invalid(
+                    "home",
+                    shown(),
+                    format!(
+                        "leg {} is {l} m long at the home pose, outside its stroke (legs.length_min {}, legs.length_max {})",
+                        i + 1,
+                        stroke(self.legs.length_min),
+                        stroke(self.legs.length_max)
+                    ),
+                ));
+            }
+        }
+        let k = self.stiffness_base(&legs);
+        let n = self.payload.inertia_base(&self.home);
+        let mu2 = crate::modes::harmonic_modes(&k, &n)?.mu_squared;
+        if crate::analysis::is_singular(mu2[0], mu2[5]) {
+            let ratio = if mu2[0] > 0.0 { format!("{:.3e}", (mu2[5] / mu2[0]).sqrt()) } else { "inf".to_owned() };
+            return Err(Error::invalid(
+                "geometry",
+                format!("mu_max/mu_min = {ratio} at the home pose {}", shown()),
+                format!(
+                    "the legs cannot hold the platform at the home pose: their wrenches do not span six \
+                     dimensions (singular: mu_max/mu_min above {:e}); check geometry.base_joints and \
+                     geometry.platform_joints (six joints at one point, or six parallel legs, cannot hold a platform)",
+                    crate::analysis::SINGULAR_CONDITION
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The embedded default platform of DESIGN §4: symmetric 6-6, base radius 0.5 m,
