@@ -26,6 +26,8 @@ use parquet::schema::types::ColumnPath;
 use rayon::prelude::*;
 use stewart_vib::{Column, ColumnType, Row, RowValues, Value};
 
+use crate::footer::FooterPatch;
+
 /// Rows per Parquet row group at most (row groups are also capped in bytes).
 const ROW_GROUP_ROWS: usize = 1 << 19;
 /// Encoded bytes per Parquet row group at most (checked after each window): bounds the
@@ -147,9 +149,15 @@ fn parquet_grouped<W: Write + Send + 'static>(
     group_rows: usize,
 ) -> Result<Writer> {
     let schema = Arc::new(arrow_schema(columns));
+    // the metadata also on the Arrow schema that ArrowWriter embeds in the footer: what
+    // pyarrow, pandas and Dask show as `schema.metadata`
+    let with_metadata = Arc::new(
+        Schema::clone(&schema).with_metadata(metadata.iter().cloned().collect::<std::collections::HashMap<_, _>>()),
+    );
     let props = parquet_properties(columns, metadata)?;
+    let out = FooterPatch::new(out, &schema);
     // ArrowWriter adds the Arrow schema to the footer; its halves encode in parallel
-    let (file, factory) = ArrowWriter::try_new(out, schema.clone(), Some(props))
+    let (file, factory) = ArrowWriter::try_new(out, with_metadata, Some(props))
         .and_then(ArrowWriter::into_serialized_writer)
         .context("could not start the Parquet file")?;
     let encoder = ParquetEncoder { schema, factory, group: None, groups: 0, group_rows };
@@ -239,7 +247,12 @@ impl ChunkStats {
                 DataType::Boolean => Statistics::boolean(None, None, None, nulls, false),
                 _ => Statistics::double(None, None, None, nulls, false),
             },
-            Range::F64(lo, hi) => Statistics::double(Some(lo), Some(hi), None, nulls, false),
+            // the footer declares TYPE_DEFINED_ORDER (see `footer`), whose rule for zeros
+            // is: a zero minimum written as −0.0, a zero maximum as +0.0
+            Range::F64(lo, hi) => {
+                let (lo, hi) = (if lo == 0.0 { -0.0 } else { lo }, if hi == 0.0 { 0.0 } else { hi });
+                Statistics::double(Some(lo), Some(hi), None, nulls, false)
+            }
             // UINT_64 is stored as INT64, its bits; the bounds are in unsigned order
             #[allow(clippy::cast_possible_wrap)]
             Range::U64(lo, hi) => Statistics::int64(Some(lo as i64), Some(hi as i64), None, nulls, false),
@@ -403,7 +416,7 @@ impl Encoder for ParquetEncoder {
 
 /// Appends finished row groups to the Parquet file.
 struct ParquetSink<W: Write + Send> {
-    file: SerializedFileWriter<W>,
+    file: SerializedFileWriter<FooterPatch<W>>,
 }
 
 impl<W: Write + Send> Sink for ParquetSink<W> {
@@ -418,8 +431,9 @@ impl<W: Write + Send> Sink for ParquetSink<W> {
     }
 
     fn finish(self: Box<Self>) -> Result<()> {
-        let mut out = self.file.into_inner().context("could not finish the Parquet file")?;
-        out.flush().context("could not flush the Parquet file")
+        let patch = self.file.into_inner().context("could not finish the Parquet file")?;
+        patch.finish().context("could not finish the Parquet file")?;
+        Ok(())
     }
 }
 
@@ -659,6 +673,16 @@ mod tests {
         assert_eq!(sizes, [16, 16, 16, 16, 16, 16, 9]);
         let kv = meta.file_metadata().key_value_metadata().unwrap();
         assert!(kv.iter().any(|k| k.key == "stewart_vib.test" && k.value.as_deref() == Some("yes")));
+        // the metadata is on the embedded Arrow schema too: decode ARROW:schema alone
+        let fm = meta.file_metadata();
+        let embedded: Vec<KeyValue> = kv.iter().filter(|k| k.key == "ARROW:schema").cloned().collect();
+        assert_eq!(embedded.len(), 1);
+        let decoded = parquet::arrow::parquet_to_arrow_schema(fm.schema_descr(), Some(&embedded)).unwrap();
+        assert_eq!(decoded.metadata().get("stewart_vib.test").map(String::as_str), Some("yes"));
+        // every column declares TYPE_DEFINED_ORDER, floats included (see `footer`)
+        let orders = fm.column_orders().unwrap();
+        assert_eq!(orders.len(), cols.len());
+        assert!(orders.iter().all(|o| matches!(o, parquet::basic::ColumnOrder::TYPE_DEFINED_ORDER(_))), "{orders:?}");
         // computed floats byte-stream split, pose ids delta-packed, coordinates plain
         let enc = |name: &str| {
             let i = cols.iter().position(|c| c.name() == name).unwrap();
@@ -733,8 +757,9 @@ mod tests {
     }
 
     /// The chunk statistics we compute are the ones arrow-rs computes from the same
-    /// arrays: bounds (bytes), null counts and exactness, per row group and column, over
-    /// rows of every kind plus an all-null stretch, signed zeros and pose ids past 2⁶³.
+    /// arrays (with the zero rule of the column order our footer declares): bounds
+    /// (bytes), null counts and exactness, per row group and column, over rows of every
+    /// kind plus an all-null stretch, signed zeros and pose ids past 2⁶³.
     #[test]
     fn chunk_statistics_are_arrow_rs_own() {
         use parquet::file::reader::{FileReader, SerializedFileReader};
@@ -787,8 +812,17 @@ mod tests {
                 let (x, y) = (a.row_group(g).column(j).statistics(), b.row_group(g).column(j).statistics());
                 let (x, y) = (x.expect("ours"), y.expect("arrow-rs's"));
                 let what = format!("row group {g}, {}", c.name());
-                assert_eq!(x.min_bytes_opt(), y.min_bytes_opt(), "{what}: min");
-                assert_eq!(x.max_bytes_opt(), y.max_bytes_opt(), "{what}: max");
+                // arrow-rs's bounds (total order), with TYPE_DEFINED_ORDER's rule for zeros
+                let (y_min, y_max) = match y {
+                    Statistics::Double(d) => {
+                        let zero = |v: Option<&f64>, z: f64| v.map(|&v| if v == 0.0 { z } else { v });
+                        let bytes = |v: Option<f64>| v.map(|v| v.to_le_bytes().to_vec());
+                        (bytes(zero(d.min_opt(), -0.0)), bytes(zero(d.max_opt(), 0.0)))
+                    }
+                    _ => (y.min_bytes_opt().map(<[u8]>::to_vec), y.max_bytes_opt().map(<[u8]>::to_vec)),
+                };
+                assert_eq!(x.min_bytes_opt().map(<[u8]>::to_vec), y_min, "{what}: min");
+                assert_eq!(x.max_bytes_opt().map(<[u8]>::to_vec), y_max, "{what}: max");
                 assert_eq!(x.null_count_opt(), y.null_count_opt(), "{what}: nulls");
                 assert_eq!((x.min_is_exact(), x.max_is_exact()), (y.min_is_exact(), y.max_is_exact()), "{what}");
                 all_null += usize::from(y.min_bytes_opt().is_none());
