@@ -1,13 +1,16 @@
 //! `stewart-sweep`: map the vibration and over-damping of a Stewart platform over its
 //! workspace (Parquet or CSV), inspect one pose, or write a platform file.
 //!
-//! Exit status: 0 on success, 2 for bad input (a message naming the argument and the
-//! value), 130 when interrupted, 1 for any other failure.
+//! Exit status: 0 on success (and when the reader of stdout went away, as `head` does),
+//! 2 for bad input (a message naming the argument and the value), 128 + the signal when
+//! interrupted (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), 1 for any other failure.
 
 mod cli;
+mod footer;
 mod init;
 mod inspect;
 mod output;
+mod signals;
 mod summary;
 mod sweep;
 mod writer;
@@ -15,8 +18,6 @@ mod writer;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
@@ -61,17 +62,27 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // the reader of stdout went away (`| head`): stop quietly, as grep and ripgrep do
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("Error: {e:#}");
-            if e.downcast_ref::<sweep::Interrupted>().is_some() {
-                ExitCode::from(130)
+            if let Some(what) = e.downcast_ref::<sweep::Interrupted>() {
+                let (signal, name) = signals::received().unwrap_or((2, "SIGINT"));
+                eprintln!("Error: interrupted by {name}; {what}");
+                ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
             } else if e.downcast_ref::<InputError>().is_some() {
+                eprintln!("Error: {e:#}");
                 ExitCode::from(2)
             } else {
+                eprintln!("Error: {e:#}");
                 ExitCode::FAILURE
             }
         }
     }
+}
+
+/// Whether `e` comes from writing into a pipe whose reader has closed it.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -158,6 +169,15 @@ fn metadata(
 fn sweep(args: &SweepArgs) -> Result<()> {
     let started = Instant::now();
     let platform = load_platform(args.model.platform.as_deref())?;
+    if args.grid.trim().is_empty() {
+        // most likely an unset shell variable: refuse rather than sweep the home pose alone
+        return Err(input_error(format!(
+            "--grid {:?}: the grid is empty; name at least one axis (e.g. --grid z={} for the home pose alone), or leave --grid out for the default grid {}",
+            args.grid,
+            platform.home.position.z,
+            cli::DEFAULT_GRID
+        )));
+    }
     let grid =
         Grid::parse(&args.grid, &platform.home).map_err(|e| input_error(format!("--grid {:?}: {e}", args.grid)))?;
     let shard = args.shard.unwrap_or_else(Shard::whole);
@@ -178,6 +198,8 @@ fn sweep(args: &SweepArgs) -> Result<()> {
         .build()
         .context("could not start the worker threads")?;
 
+    // from here on an interruption stops the sweep between windows
+    let stop = signals::install();
     // open the output before the long work, so that a bad path fails at once
     let to_stdout = out == Path::new("-");
     let (temp, sink): (Option<TempOutput>, Box<dyn Write + Send>) = if to_stdout {
@@ -191,15 +213,11 @@ fn sweep(args: &SweepArgs) -> Result<()> {
         Format::Csv => writer::csv(sink, &args.columns.0)?,
     };
 
-    let stop = install_ctrlc(temp.as_ref().map(|t| t.path().to_path_buf()));
     let progress = if args.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::new(count);
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} poses  {per_sec}  eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
+        bar.set_style(progress_style());
         bar
     };
     let xi = platform.legs.proportional_xi();
@@ -207,7 +225,12 @@ fn sweep(args: &SweepArgs) -> Result<()> {
     let evaluator = Evaluator::for_columns(platform, args.model.frame, &args.columns.0);
     let result = sweep::run(&evaluator, &grid, ids, &pool, writer, &progress, &stop);
     progress.finish_and_clear();
-    let summary = result?;
+    let interrupted = || anyhow::Error::from(sweep::Interrupted { to_stdout });
+    let summary = result.map_err(|e| if e.is::<sweep::Interrupted>() { interrupted() } else { e })?;
+    if signals::received().is_some() {
+        // the signal came after the last window: still an interruption
+        return Err(interrupted());
+    }
     if let Some(t) = temp {
         t.commit()?;
     }
@@ -221,19 +244,52 @@ fn sweep(args: &SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// A Ctrl-C handler: the first press asks the sweep to stop between windows (it then
-/// deletes its temporary file and exits 130); a second press deletes it and exits at once.
-fn install_ctrlc(temp: Option<PathBuf>) -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            if let Some(t) = &temp {
-                let _ = std::fs::remove_file(t);
-            }
-            eprintln!("Error: interrupted; no output was written");
-            std::process::exit(130);
+/// The progress bar: poses done of all, the rate rounded (`1.74 M poses/s`), the time left.
+fn progress_style() -> ProgressStyle {
+    ProgressStyle::with_template("{bar:40} {human_pos}/{human_len} poses  {rate}  eta {eta}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .with_key("rate", |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = w.write_str(&fmt_rate(state.per_sec()));
+        })
+}
+
+/// A rate of poses per second with three significant digits and an SI prefix:
+/// `1.74 M poses/s`, `356 k poses/s`, `12.0 poses/s`.
+fn fmt_rate(per_sec: f64) -> String {
+    if !per_sec.is_finite() || per_sec <= 0.0 {
+        return "- poses/s".to_owned();
+    }
+    let (value, prefix) = [(1e9, "G "), (1e6, "M "), (1e3, "k ")]
+        .into_iter()
+        .find(|(scale, _)| per_sec >= *scale * 0.9995)
+        .map_or((per_sec, ""), |(scale, p)| (per_sec / scale, p));
+    let digits = if value >= 99.95 {
+        0
+    } else if value >= 9.995 {
+        1
+    } else {
+        2
+    };
+    format!("{value:.digits$} {prefix}poses/s")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_rate;
+
+    #[test]
+    fn rates_read_well() {
+        for (rate, text) in [
+            (1_737_385.640_8, "1.74 M poses/s"),
+            (356_400.0, "356 k poses/s"),
+            (99_960.0, "100 k poses/s"),
+            (999_600.0, "1.00 M poses/s"),
+            (12.04, "12.0 poses/s"),
+            (3.0e9, "3.00 G poses/s"),
+            (0.0, "- poses/s"),
+            (f64::NAN, "- poses/s"),
+        ] {
+            assert_eq!(fmt_rate(rate), text, "{rate}");
         }
-    });
-    stop
+    }
 }

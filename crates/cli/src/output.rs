@@ -1,11 +1,17 @@
-//! Where the sweep goes: stdout, or a temporary file in the destination's folder that is
-//! renamed over the destination only once the writer has finished. Dropping an unfinished
-//! [`TempOutput`] (error, Ctrl-C) deletes the temporary file, so a failed sweep never leaves
-//! a file that looks complete.
+//! Where the sweep goes: stdout, or a file that appears under its name only once it is
+//! complete and on disk. On Linux the data goes into an unnamed file in the destination's
+//! folder (`O_TMPFILE`), which is given its name (`linkat`) when the writer has finished:
+//! until then nothing is visible, and a crash, `SIGKILL` or an OOM kill leaves nothing
+//! behind. Where the file system refuses unnamed files (and off Linux) it is a hidden
+//! temporary file beside the destination, `.<name>.tmp-<pid>`, renamed over the
+//! destination when complete and deleted on an error or an interruption. Either way the
+//! file is `fsync`ed before its name appears and the folder after, so a map reported as
+//! written survives a power cut.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 
@@ -30,17 +36,42 @@ pub(crate) fn resolve_format(out: &Path, format: Option<Format>) -> Result<Forma
     }
 }
 
-/// A temporary output file, renamed to its destination by [`TempOutput::commit`].
+/// An output file not yet under its name, given it by [`TempOutput::commit`].
 #[derive(Debug)]
 pub(crate) struct TempOutput {
-    tmp: PathBuf,
+    /// The unnamed file, or the hidden temporary path.
+    pending: Pending,
     dest: PathBuf,
+    folder: PathBuf,
     committed: bool,
 }
 
+#[derive(Debug)]
+enum Pending {
+    /// An `O_TMPFILE` file: a handle of its own (the writer closes its one), the path that
+    /// names it in `/proc/self/fd`.
+    #[cfg(target_os = "linux")]
+    Unnamed { file: File, proc_path: PathBuf },
+    /// A hidden file beside the destination.
+    Named { file: File, tmp: PathBuf },
+}
+
+/// The path of the hidden temporary file being written, if any: what a second
+/// interruption deletes before exiting at once (an unnamed file needs nothing).
+static NAMED_TEMP: Mutex<Option<PathBuf>> = Mutex::new(None);
+
+/// Delete the hidden temporary file being written, if any (for an exit without unwinding).
+pub(crate) fn remove_named_temp() {
+    if let Ok(mut t) = NAMED_TEMP.lock()
+        && let Some(p) = t.take()
+    {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
 impl TempOutput {
-    /// Create `.<name>.tmp-<pid>` beside `dest` (failing fast, with `--out` in the
-    /// message, when the folder does not exist or is not writable).
+    /// Start the output for `dest` (failing fast, with `--out` in the message, when the
+    /// folder does not exist or is not writable).
     pub(crate) fn create(dest: &Path) -> Result<(Self, BufWriter<File>)> {
         let shown = dest.display().to_string();
         let name = dest
@@ -61,34 +92,121 @@ impl TempOutput {
         if dest.is_dir() {
             return Err(input_error(format!("--out {shown:?}: is a folder, not a file")));
         }
-        let tmp = folder.join(format!(".{name}.tmp-{}", std::process::id()));
+        #[cfg(target_os = "linux")]
+        if let Some((file, proc_path)) = unnamed_file(&folder) {
+            let writer = file.try_clone().with_context(|| format!("--out {shown:?}: could not open the output"))?;
+            let pending = Pending::Unnamed { file, proc_path };
+            return Ok((TempOutput { pending, dest: dest.to_path_buf(), folder, committed: false }, buffered(writer)));
+        }
+        let tmp = folder.join(hidden_name(&name));
         let file = OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(&tmp)
             .map_err(|e| input_error(format!("--out {shown:?}: could not create {}: {e}", tmp.display())))?;
-        Ok((TempOutput { tmp, dest: dest.to_path_buf(), committed: false }, BufWriter::with_capacity(1 << 20, file)))
+        if let Ok(mut t) = NAMED_TEMP.lock() {
+            *t = Some(tmp.clone());
+        }
+        let writer = file.try_clone().with_context(|| format!("could not open {}", tmp.display()))?;
+        let pending = Pending::Named { file, tmp };
+        Ok((TempOutput { pending, dest: dest.to_path_buf(), folder, committed: false }, buffered(writer)))
     }
 
-    /// The temporary path.
-    pub(crate) fn path(&self) -> &Path {
-        &self.tmp
+    /// Whether the output is an unnamed file (nothing visible until [`Self::commit`]).
+    #[cfg(test)]
+    fn is_unnamed(&self) -> bool {
+        #[cfg(target_os = "linux")]
+        if matches!(self.pending, Pending::Unnamed { .. }) {
+            return true;
+        }
+        false
     }
 
-    /// Move the finished temporary file over the destination.
+    /// Give the finished file its name: `fsync` it, link or rename it to the destination
+    /// (replacing a file already there), `fsync` the folder. Call it after the writer has
+    /// flushed its buffer.
     pub(crate) fn commit(mut self) -> Result<()> {
-        std::fs::rename(&self.tmp, &self.dest)
-            .with_context(|| format!("could not rename {} to {}", self.tmp.display(), self.dest.display()))?;
+        let dest = self.dest.clone();
+        let sync = |file: &File| file.sync_all().with_context(|| format!("could not write {} to disk", dest.display()));
+        match &self.pending {
+            #[cfg(target_os = "linux")]
+            Pending::Unnamed { file, proc_path } => {
+                sync(file)?;
+                link_unnamed(proc_path, &self.dest, &self.folder)?;
+            }
+            Pending::Named { file, tmp } => {
+                sync(file)?;
+                std::fs::rename(tmp, &self.dest)
+                    .with_context(|| format!("could not rename {} to {}", tmp.display(), self.dest.display()))?;
+            }
+        }
         self.committed = true;
-        Ok(())
+        if let Ok(mut t) = NAMED_TEMP.lock() {
+            *t = None;
+        }
+        File::open(&self.folder)
+            .and_then(|f| f.sync_all())
+            .with_context(|| format!("could not write the folder of {} to disk", self.dest.display()))
     }
 }
 
 impl Drop for TempOutput {
     fn drop(&mut self) {
-        if !self.committed {
-            let _ = std::fs::remove_file(&self.tmp);
+        // an unnamed file vanishes with its last handle
+        if let Pending::Named { tmp, .. } = &self.pending
+            && !self.committed
+        {
+            let _ = std::fs::remove_file(tmp);
+            if let Ok(mut t) = NAMED_TEMP.lock() {
+                *t = None;
+            }
         }
+    }
+}
+
+fn buffered(file: File) -> BufWriter<File> {
+    BufWriter::with_capacity(1 << 20, file)
+}
+
+/// `.<name>.tmp-<pid>`.
+fn hidden_name(name: &str) -> String {
+    format!(".{name}.tmp-{}", std::process::id())
+}
+
+/// An unnamed file in `folder` and its `/proc/self/fd` path, or `None` where the file
+/// system (or the kernel) has no `O_TMPFILE`, or `/proc` is not mounted to name it by.
+#[cfg(target_os = "linux")]
+fn unnamed_file(folder: &Path) -> Option<(File, PathBuf)> {
+    use rustix::fs::{CWD, Mode, OFlags};
+    use std::os::fd::AsRawFd;
+    let fd =
+        rustix::fs::openat(CWD, folder, OFlags::TMPFILE | OFlags::WRONLY | OFlags::CLOEXEC, Mode::from_raw_mode(0o666))
+            .ok()?;
+    let file = File::from(fd);
+    let proc_path = PathBuf::from(format!("/proc/self/fd/{}", file.as_raw_fd()));
+    proc_path.exists().then_some((file, proc_path))
+}
+
+/// Name the unnamed file behind `proc_path` `dest`; a file already at `dest` is replaced
+/// atomically (linked under a hidden name, then renamed over it).
+#[cfg(target_os = "linux")]
+fn link_unnamed(proc_path: &Path, dest: &Path, folder: &Path) -> Result<()> {
+    use rustix::fs::{AtFlags, CWD};
+    let link = |to: &Path| rustix::fs::linkat(CWD, proc_path, CWD, to, AtFlags::SYMLINK_FOLLOW);
+    match link(dest) {
+        Ok(()) => Ok(()),
+        Err(rustix::io::Errno::EXIST) => {
+            let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let tmp = folder.join(hidden_name(&name));
+            let _ = std::fs::remove_file(&tmp);
+            link(&tmp).with_context(|| format!("could not name the output {}", tmp.display()))?;
+            std::fs::rename(&tmp, dest).map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                anyhow::Error::from(e).context(format!("could not rename {} to {}", tmp.display(), dest.display()))
+            })
+        }
+        Err(e) => Err(anyhow::Error::from(std::io::Error::from(e)))
+            .with_context(|| format!("could not name the output {}", dest.display())),
     }
 }
 
@@ -111,23 +229,70 @@ mod tests {
         assert!(e.contains("--out") && e.contains("map.dat"), "{e}");
     }
 
+    /// Every entry of `dir`, hidden ones included.
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    }
+
     #[test]
-    fn temp_file_is_removed_unless_committed() {
+    fn nothing_is_visible_until_committed_and_nothing_stays_unless_committed() {
         let dir = tempfile::tempdir().unwrap();
         let dest = dir.path().join("m.csv");
         let (t, mut w) = TempOutput::create(&dest).unwrap();
+        #[cfg(target_os = "linux")]
+        assert!(t.is_unnamed(), "a Linux temporary folder takes O_TMPFILE");
         w.write_all(b"x\n").unwrap();
         drop(w);
-        let tmp = t.path().to_path_buf();
-        assert!(tmp.exists());
+        if t.is_unnamed() {
+            assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+        }
         drop(t);
-        assert!(!tmp.exists() && !dest.exists());
+        assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
         let (t, mut w) = TempOutput::create(&dest).unwrap();
         w.write_all(b"x\n").unwrap();
         drop(w);
         t.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&dest).unwrap(), "x\n");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert_eq!(entries(dir.path()), ["m.csv"]);
+        // an existing destination is replaced, with nothing else left
+        let (t, mut w) = TempOutput::create(&dest).unwrap();
+        w.write_all(b"y\n").unwrap();
+        drop(w);
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "x\n", "the old file stays until the commit");
+        t.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "y\n");
+        assert_eq!(entries(dir.path()), ["m.csv"]);
+    }
+
+    #[test]
+    fn the_named_fallback_is_removed_unless_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("m.csv");
+        let tmp = dir.path().join(hidden_name("m.csv"));
+        let file = OpenOptions::new().write(true).create_new(true).open(&tmp).unwrap();
+        let writer = file.try_clone().unwrap();
+        let folder = dir.path().to_path_buf();
+        let mk = |file, folder| TempOutput {
+            pending: Pending::Named { file, tmp: tmp.clone() },
+            dest: dest.clone(),
+            folder,
+            committed: false,
+        };
+        let t = mk(file, folder.clone());
+        drop(writer);
+        assert!(tmp.exists());
+        drop(t);
+        assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+        let file = OpenOptions::new().write(true).create_new(true).open(&tmp).unwrap();
+        let mut w = buffered(file.try_clone().unwrap());
+        w.write_all(b"z\n").unwrap();
+        drop(w);
+        mk(file, folder).commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "z\n");
+        assert_eq!(entries(dir.path()), ["m.csv"]);
     }
 
     #[test]

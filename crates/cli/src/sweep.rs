@@ -24,13 +24,16 @@ use crate::writer::{Encoded, Encoder, Layout, Prepared, Writer};
 /// Poses per window.
 pub(crate) const WINDOW: u64 = 1 << 15;
 
-/// The sweep was stopped by Ctrl-C.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Interrupted;
+/// The sweep was stopped by a signal (see `signals`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Interrupted {
+    /// The output went to stdout, where what was written stays written.
+    pub(crate) to_stdout: bool,
+}
 
 impl std::fmt::Display for Interrupted {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("interrupted; no output was written")
+        f.write_str(if self.to_stdout { "the output on stdout is incomplete" } else { "no output was written" })
     }
 }
 
@@ -85,7 +88,7 @@ pub(crate) fn run(
                 let mut lo = ids.start;
                 while lo < ids.end {
                     if stop.load(Ordering::SeqCst) {
-                        return Err(Interrupted.into());
+                        return Err(Interrupted::default().into());
                     }
                     let hi = ids.end.min(lo + WINDOW);
                     let pieces = evaluate_window(evaluator, grid, lo..hi, &layout)?;
@@ -112,7 +115,7 @@ pub(crate) fn run(
                     return Ok(());
                 }
                 if stop.load(Ordering::SeqCst) {
-                    return Err(Interrupted.into());
+                    return Err(Interrupted::default().into());
                 }
                 let rest = pipeline.encoder.lock().map_err(|_| anyhow!("the encoder panicked"))?.flush()?;
                 if pipeline.tx.send(Some(rest)).is_ok() {

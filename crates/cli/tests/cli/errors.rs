@@ -37,6 +37,34 @@ fn bad_grids() {
     fails(d, &["--grid", "x=0:1:2.5"], &["--grid", "2.5"]);
     fails(d, &["--grid", "roll=inf"], &["--grid", "roll=inf", "finite"]);
     fails(d, &["--grid", "x"], &["--grid", "NAME=VALUE"]);
+    // an unset shell variable: refused, not the home pose alone
+    fails(d, &["--grid", ""], &["--grid \"\"", "empty", "--grid z=0.6", "leave --grid out"]);
+    fails(d, &["--grid", "  "], &["--grid \"  \"", "empty"]);
+}
+
+#[test]
+fn platforms_that_cannot_stand_at_home() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let default =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/hydraulic-6-6.toml"))
+            .unwrap();
+    let write = |name: &str, text: String| {
+        std::fs::write(d.join(name), text).unwrap();
+        d.join(name).to_string_lossy().into_owned()
+    };
+    // six base joints at one point
+    let start = default.find("base_joints = [").unwrap();
+    let end = start + default[start..].find("\n]").unwrap() + 2;
+    let one_point =
+        format!("{}base_joints = [{}]{}", &default[..start], ["[0.0, 0.0, 0.0]"; 6].join(", "), &default[end..]);
+    let f = write("one-point.toml", one_point);
+    fails(d, &["--platform", &f], &["--platform", "one-point.toml", "geometry:", "cannot hold the platform"]);
+    // a home pose with the legs beyond their stroke
+    let high = default.replace("position = [0.0, 0.0, 0.6]", "position = [0.0, 0.0, 1.5]");
+    assert_ne!(high, default, "test bug: the home position is not in the example");
+    let f = write("high.toml", high);
+    fails(d, &["--platform", &f], &["--platform", "high.toml", "home:", "outside its stroke", "legs.length_max"]);
 }
 
 #[test]

@@ -1,10 +1,11 @@
 //! End-to-end tests of the `stewart-sweep` binary: bad input, sweep output read back with
 //! the parquet crate, CSV vs Parquet, thread- and shard-independence, inspect against the
-//! core library, init and the example platform files.
+//! core library, init and the example platform files, interruptions and closed pipes.
 
 mod common;
 mod docs;
 mod errors;
 mod init;
 mod inspect;
+mod interrupt;
 mod sweep;

@@ -202,27 +202,3 @@ fn default_grid_and_other_frames() {
         }
     }
 }
-
-#[cfg(unix)]
-#[test]
-fn ctrl_c_leaves_no_file() {
-    use std::process::{Command, Stdio};
-    use std::time::Duration;
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("big.parquet");
-    // 10^7 poses: minutes of work, interrupted after a moment
-    let child = Command::new(assert_cmd::cargo::cargo_bin!("stewart-sweep"))
-        .args(["--grid", "x=-0.1:0.1:1000,y=-0.1:0.1:1000,yaw=-5:5:10", "-q", "--out"])
-        .arg(&out)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(!files(dir.path()).is_empty(), "the temporary file exists while the sweep runs");
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
-    assert_eq!(output.status.code(), Some(130), "{}", String::from_utf8_lossy(&output.stderr));
-    assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted"));
-    assert!(files(dir.path()).is_empty(), "left {:?}", files(dir.path()));
-}
