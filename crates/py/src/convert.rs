@@ -9,7 +9,9 @@ use numpy::{
     AllowTypeChange, Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLikeDyn, PyUntypedArray,
     PyUntypedArrayMethods,
 };
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use stewart_vib::{Complex, Error, Frame, FrameChoice, Mat3, Mat6, Pose, Rot3, Vec3};
 
 use crate::platform::PyPose;
@@ -26,9 +28,15 @@ pub(crate) fn raise(e: &Error) -> PyErr {
     StewartError::new_err(e.to_string())
 }
 
-/// `StewartError("{field}: {reason} (got {value})")`.
+/// `StewartError("{field}: {reason} (got {value})")`: a wrong value.
 pub(crate) fn invalid(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> PyErr {
     raise(&Error::invalid(field, value, reason))
+}
+
+/// `TypeError("{field}: {reason} (got {value})")`: an argument of the wrong type (Python's
+/// convention: wrong types raise `TypeError`, wrong values `ValueError`).
+pub(crate) fn wrong_type(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> PyErr {
+    PyTypeError::new_err(Error::invalid(field, value, reason).to_string())
 }
 
 /// Results of the core as Python results.
@@ -71,27 +79,54 @@ pub(crate) fn fmt_shape(shape: &[usize]) -> String {
     }
 }
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map_or_else(|_| "object".into(), |n| n.to_string())
 }
 
 /// A float array of any shape (C order) from anything numpy can convert. `what` says what the
-/// argument must be, for the error.
+/// argument must be, for the error. Not numbers (None, a string, complex numbers, objects)
+/// raise `TypeError`; a masked array with masked entries raises `StewartError` (a masked
+/// entry is a missing value, refused as NaN is, never read from under the mask).
 pub(crate) fn float_array(obj: &Bound<'_, PyAny>, field: &str, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
-    if let Ok(a) = obj.cast::<PyUntypedArray>()
-        && a.dtype().kind() == b'c'
-    {
-        return Err(invalid(
-            field,
-            format!("a complex array of shape {}", fmt_shape(a.shape())),
-            format!("must be {what}"),
-        ));
+    if obj.is_none() || obj.is_instance_of::<PyString>() {
+        return Err(wrong_type(field, type_name(obj), format!("must be {what}")));
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        if a.dtype().kind() == b'c' {
+            return Err(wrong_type(
+                field,
+                format!("a complex array of shape {}", fmt_shape(a.shape())),
+                format!("must be {what}"),
+            ));
+        }
+        check_unmasked(obj, field)?;
     }
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
-        obj.extract().map_err(|e| invalid(field, format!("{} ({e})", type_name(obj)), format!("must be {what}")))?;
+        obj.extract().map_err(|e| wrong_type(field, format!("{} ({e})", type_name(obj)), format!("must be {what}")))?;
     let shape = arr.shape().to_vec();
     let data = arr.as_array().iter().copied().collect();
     Ok((shape, data))
+}
+
+/// Refuse a `numpy.ma.MaskedArray` that has masked entries (one without is its data).
+fn check_unmasked(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<()> {
+    if obj.get_type().name().is_ok_and(|n| n == "ndarray") {
+        return Ok(()); // the common case, without importing numpy.ma
+    }
+    let ma = obj.py().import("numpy.ma")?;
+    if !obj.is_instance(&ma.getattr("MaskedArray")?)? {
+        return Ok(());
+    }
+    let masked: usize = ma.call_method1("count_masked", (obj,))?.extract()?;
+    if masked == 0 {
+        return Ok(());
+    }
+    let shape = obj.cast::<PyUntypedArray>().map(|a| fmt_shape(a.shape())).unwrap_or_default();
+    Err(invalid(
+        field,
+        format!("a masked array of shape {shape} with {masked} masked entries"),
+        "must not have masked (missing) entries: the values under a mask are not read; fill them (numpy.ma.filled) or drop those rows",
+    ))
 }
 
 /// Error naming the first non-finite entry (`names` labels the last axis, if given).
@@ -117,26 +152,128 @@ const POSE_WHAT: &str = "a Pose or a sequence of 6 numbers x, y, z (m), roll, pi
 
 /// A pose: a [`PyPose`] or 6 numbers `x, y, z` (m), `roll, pitch, yaw` (rad).
 pub(crate) fn pose_arg(obj: &Bound<'_, PyAny>) -> PyResult<Pose> {
+    pose_arg_array(obj).map(|(p, _)| p)
+}
+
+/// [`pose_arg`] and the 6 numbers as given.
+pub(crate) fn pose_arg_array(obj: &Bound<'_, PyAny>) -> PyResult<(Pose, [f64; 6])> {
     if let Ok(p) = obj.cast::<PyPose>() {
-        return Ok(p.get().pose);
+        return Ok((p.get().pose, p.get().array));
     }
     let (shape, v) = float_array(obj, "pose", POSE_WHAT)?;
     if shape != [6] {
         return Err(invalid("pose", format!("shape {}", fmt_shape(&shape)), format!("must be {POSE_WHAT}")));
     }
     check_finite("pose", &shape, &v, Some(&POSE_NAMES))?;
-    Pose::try_from_array([v[0], v[1], v[2], v[3], v[4], v[5]]).or_raise()
+    let a = [v[0], v[1], v[2], v[3], v[4], v[5]];
+    Ok((Pose::try_from_array(a).or_raise()?, a))
 }
 
-/// Poses as an `(n, 6)` array, rows `x, y, z` (m), `roll, pitch, yaw` (rad).
-pub(crate) fn poses_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 6]>> {
-    const WHAT: &str = "an (n, 6) float array, rows x, y, z (m), roll, pitch, yaw (rad)";
+/// The sweep's pose columns (angles in degrees) and the API's names (angles in radians).
+pub(crate) const POSE_COLUMNS: [&str; 6] = ["x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"];
+
+/// Poses as grid coordinates `x, y, z` (m), `roll, pitch, yaw` (deg), one per row.
+///
+/// From an `(n, 6)` array (rows `x, y, z` in m, `roll, pitch, yaw` in rad, or in degrees
+/// with `degrees`), or from a table read **by column name**: a dict of columns, a pandas or
+/// polars DataFrame, a pyarrow Table. A table must have the sweep's columns `x_m … yaw_deg`
+/// (angles in degrees, whatever `degrees` says) or `x, y, z, roll, pitch, yaw` (radians, or
+/// degrees with `degrees`); other columns are ignored; anything else is refused.
+pub(crate) fn poses_arg(obj: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Vec<[f64; 6]>> {
+    const WHAT: &str = "an (n, 6) float array, rows x, y, z (m), roll, pitch, yaw (rad, or deg with degrees=True), or a table with columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg or x, y, z, roll, pitch, yaw";
+    if let Some(names) = table_column_names(obj)? {
+        return poses_from_table(obj, &names, degrees);
+    }
     let (shape, v) = float_array(obj, "poses", WHAT)?;
     if shape.len() != 2 || shape[1] != 6 {
         return Err(invalid("poses", format!("shape {}", fmt_shape(&shape)), format!("must be {WHAT}")));
     }
     check_finite("poses", &shape, &v, Some(&POSE_NAMES))?;
-    Ok(v.chunks_exact(6).map(|r| [r[0], r[1], r[2], r[3], r[4], r[5]]).collect())
+    let angle = |a: f64| if degrees { a } else { a.to_degrees() };
+    Ok(v.chunks_exact(6).map(|r| [r[0], r[1], r[2], angle(r[3]), angle(r[4]), angle(r[5])]).collect())
+}
+
+/// The column names of a table argument (a dict, or anything with `column_names` (pyarrow)
+/// or `columns` (pandas, polars)); `None` for arrays and sequences.
+fn table_column_names<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Option<Vec<Bound<'py, PyAny>>>> {
+    if obj.cast::<PyUntypedArray>().is_ok() || obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        return Ok(None);
+    }
+    let names = if let Ok(d) = obj.cast::<PyDict>() {
+        d.keys().into_any()
+    } else if let Ok(c) = obj.getattr("column_names") {
+        c
+    } else if let Ok(c) = obj.getattr("columns") {
+        c
+    } else if obj.hasattr("keys")? && obj.hasattr("__getitem__")? {
+        obj.call_method0("keys")?
+    } else {
+        return Ok(None);
+    };
+    Ok(Some(names.try_iter()?.collect::<PyResult<Vec<_>>>()?))
+}
+
+fn poses_from_table(obj: &Bound<'_, PyAny>, names: &[Bound<'_, PyAny>], degrees: bool) -> PyResult<Vec<[f64; 6]>> {
+    let has = |n: &str| names.iter().any(|k| k.extract::<String>().is_ok_and(|k| k == n));
+    let sweep_names = POSE_COLUMNS.iter().filter(|n| has(n)).count();
+    let api_names = POSE_NAMES.iter().filter(|n| has(n)).count();
+    let got = || {
+        let shown: Vec<String> =
+            names.iter().map(|k| k.repr().map_or_else(|_| "?".into(), |r| r.to_string())).collect();
+        format!("a {} with columns [{}]", type_name(obj), shown.join(", "))
+    };
+    let (columns, in_degrees) = match (sweep_names, api_names) {
+        (6, 0) => (POSE_COLUMNS, true),
+        (0, 6) => (POSE_NAMES, degrees),
+        (6, _) | (_, 6) => {
+            return Err(invalid(
+                "poses",
+                got(),
+                "must have either the columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg or x, y, z, roll, pitch, yaw, not both (which to read would be a guess)",
+            ));
+        }
+        (s, a) => {
+            let closer = if s >= a { POSE_COLUMNS } else { POSE_NAMES };
+            let missing: Vec<&str> = closer.iter().copied().filter(|n| !has(n)).collect();
+            return Err(invalid(
+                "poses",
+                got(),
+                format!(
+                    "a table is read by column name and must have the columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg (the sweep's: angles in degrees) or x, y, z, roll, pitch, yaw (angles in radians, or degrees with degrees=True); missing {}",
+                    missing.join(", ")
+                ),
+            ));
+        }
+    };
+    let mut data: Vec<Vec<f64>> = Vec::with_capacity(6);
+    for name in columns {
+        let field = format!("poses[{name:?}]");
+        let mut col = obj.get_item(name)?;
+        if col.cast::<PyUntypedArray>().is_err()
+            && let Ok(to_numpy) = col.getattr("to_numpy")
+        {
+            col = to_numpy.call0()?;
+        }
+        let (shape, v) = float_array(&col, &field, "a column of numbers")?;
+        if shape.len() != 1 {
+            return Err(invalid(&field, format!("shape {}", fmt_shape(&shape)), "must be a 1-d column"));
+        }
+        if let Some(first) = data.first()
+            && first.len() != v.len()
+        {
+            return Err(invalid(
+                &field,
+                format!("{} rows", v.len()),
+                format!("must have as many rows as {:?} ({})", columns[0], first.len()),
+            ));
+        }
+        check_finite(&field, &shape, &v, None)?;
+        data.push(v);
+    }
+    let angle = |a: f64| if in_degrees { a } else { a.to_degrees() };
+    Ok((0..data[0].len())
+        .map(|i| [data[0][i], data[1][i], data[2][i], angle(data[3][i]), angle(data[4][i]), angle(data[5][i])])
+        .collect())
 }
 
 const FRAME_WHAT: &str = "\"base\", \"platform\", \"com\" or a 4×4 homogeneous matrix [[R, o], [0, 1]] (the frame's axes R and origin o in the base frame)";
@@ -249,4 +386,25 @@ pub(crate) fn vec_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f6
 /// A complex vector (`complex128`).
 pub(crate) fn complex_out<'py>(py: Python<'py>, v: &[Complex]) -> Bound<'py, PyArray1<Complex64>> {
     PyArray1::from_iter(py, v.iter().map(|c| Complex64::new(c.re, c.im)))
+}
+
+/// The most worker threads a call may ask for.
+pub(crate) const MAX_THREADS: i64 = 1024;
+
+/// `threads=`: `None` (one per core) or a whole number in `1..=MAX_THREADS`.
+pub(crate) fn threads_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.is_instance_of::<pyo3::types::PyInt>() {
+        return Err(wrong_type("threads", type_name(obj), "must be a whole number of threads or None (one per core)"));
+    }
+    let shown = obj.repr().map_or_else(|_| "?".into(), |r| r.to_string());
+    match obj.extract::<i64>() {
+        Ok(t) if (1..=MAX_THREADS).contains(&t) => Ok(Some(t as usize)),
+        _ => Err(invalid("threads", shown, format!("must be between 1 and {MAX_THREADS} (or None for one per core)"))),
+    }
+}
+
+/// A string argument (`TypeError` naming the argument otherwise).
+pub(crate) fn str_arg(obj: &Bound<'_, PyAny>, field: &str, what: &str) -> PyResult<String> {
+    obj.extract::<String>().map_err(|_| wrong_type(field, type_name(obj), format!("must be {what}")))
 }

@@ -5,8 +5,9 @@
 //! finiteness and frames, and naming the argument in the error), calls the core, and converts
 //! the result to numpy. The sweep and `evaluate` run in parallel (rayon) with the interpreter
 //! released. Conventions are the core's: SI units and radians, screws `(ω; v)` and wrenches
-//! `(M; F)`, eigen-output sorted ascending. Every error, including a (never expected) panic
-//! of the core, is raised as `stewart_vib.StewartError`, a `ValueError`.
+//! `(M; F)`, eigen-output sorted ascending. An argument of the wrong type raises `TypeError`;
+//! every other error, including a (never expected) panic of the core, is raised as
+//! `stewart_vib.StewartError`, a `ValueError`.
 
 mod convert;
 mod platform;
@@ -32,5 +33,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PyAnalysis>()?;
     m.add_function(wrap_pyfunction!(results::eigenstiffnesses, m)?)?;
     m.add_function(wrap_pyfunction!(table::column_info, m)?)?;
+    m.add_function(wrap_pyfunction!(results::_rebuild, m)?)?;
+    m.add_function(wrap_pyfunction!(table::_column_units, m)?)?;
+    m.add_function(wrap_pyfunction!(table::_grid_axes, m)?)?;
     Ok(())
 }

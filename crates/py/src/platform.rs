@@ -9,9 +9,9 @@ use stewart_vib::{FrameChoice, Legs, Mat3, Payload, Platform, PlatformFile, Pose
 
 use crate::convert::{
     OrRaise, fixed_array, frame_arg, frame_out, guarded, invalid, mat3_out, mat6_out, per_leg_arg, points_out,
-    pose_arg, vec_out,
+    pose_arg, pose_arg_array, threads_arg, type_name, vec_out, wrong_type,
 };
-use crate::results::{PyAnalysis, PyModes, PyOverdamping};
+use crate::results::{Origin, PyAnalysis, PyModes, PyOverdamping};
 use crate::table;
 
 /// A pose of the moving platform: position `x, y, z` (m) of the platform frame's origin in the
@@ -216,21 +216,54 @@ pub struct PyPlatform {
 }
 
 impl PyPlatform {
-    fn analysis(&self, pose: &Bound<'_, PyAny>, frame: FrameChoice) -> PyResult<stewart_vib::Analysis> {
-        let pose = pose_arg(pose)?;
-        guarded("analyze", || self.inner.analyze(&pose, frame))
-    }
-
     fn legs_and_frame(
         &self,
         pose: &Bound<'_, PyAny>,
         frame: Option<&Bound<'_, PyAny>>,
+        check_stroke: bool,
     ) -> PyResult<(Pose, stewart_vib::LegState, stewart_vib::Frame)> {
-        let pose = pose_arg(pose)?;
-        let frame = frame_arg(frame, FrameChoice::Base)?;
+        let (pose, array) = pose_arg_array(pose)?;
+        let frame = frame_arg(frame, FrameChoice::Com)?;
         let legs = self.inner.legs_at(&pose);
+        if check_stroke {
+            check_reachable(&self.inner, &legs, &array)?;
+        }
         Ok((pose, legs, frame.resolve(&pose, &self.inner.payload)))
     }
+}
+
+/// The one rule of the per-pose methods: a pose with a leg outside its stroke (where the
+/// sweep writes nulls) raises, unless `check_stroke=False`.
+fn check_reachable(p: &Platform, legs: &stewart_vib::LegState, pose: &[f64; 6]) -> PyResult<()> {
+    let Some(i) = legs.in_stroke.iter().position(|&ok| !ok) else { return Ok(()) };
+    let stroke = format!("[{}, {}]", py_opt(p.legs.length_min), py_opt(p.legs.length_max));
+    Err(invalid(
+        "pose",
+        format!("{pose:?}"),
+        format!(
+            "is unreachable: leg {} is {} m long, outside its stroke {stroke} m (the sweep writes nulls here); pass check_stroke=False for the model's numbers anyway",
+            i + 1,
+            legs.lengths[i]
+        ),
+    ))
+}
+
+/// The analysis of one pose by the per-pose rule (see [`check_reachable`]), and what
+/// pickling its result needs to rebuild it.
+pub(crate) fn analyze_pose(
+    slf: &Bound<'_, PyPlatform>,
+    pose: &Bound<'_, PyAny>,
+    frame: Option<&Bound<'_, PyAny>>,
+    check_stroke: bool,
+) -> PyResult<(stewart_vib::Analysis, Origin)> {
+    let (pose, array) = pose_arg_array(pose)?;
+    let frame = frame_arg(frame, FrameChoice::Com)?;
+    let inner = &slf.get().inner;
+    if check_stroke {
+        check_reachable(inner, &inner.legs_at(&pose), &array)?;
+    }
+    let analysis = guarded("analyze", || inner.analyze(&pose, frame))?;
+    Ok((analysis, Origin { platform: slf.clone().unbind(), pose: array, frame, check_stroke }))
 }
 
 #[pymethods]
@@ -253,7 +286,7 @@ impl PyPlatform {
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Self> {
         if !d.is_instance_of::<PyDict>() {
-            return Err(invalid("platform dict", type_name(d), "must be a dict with the platform file's fields"));
+            return Err(wrong_type("platform dict", type_name(d), "must be a dict with the platform file's fields"));
         }
         let value = to_json_value(d, "platform dict")?;
         let file: PlatformFile = serde_json::from_value(value).map_err(|e| {
@@ -377,54 +410,58 @@ impl PyPlatform {
     }
 
     /// `W = [w₁ … w₆]`, shape (6, 6): column `i` is the unit wrench `(aᵢ × uᵢ; uᵢ)` of leg `i`
-    /// (moment first) in `frame` (default "base"), `uᵢ = (bᵢ − aᵢ)/|bᵢ − aᵢ|`. Leg rates are
+    /// (moment first) in `frame` (default "com"), `uᵢ = (bᵢ − aᵢ)/|bᵢ − aᵢ|`. Leg rates are
     /// `L̇ = Wᵀ s` for a twist `s = (ω; v)` in the same frame.
-    #[pyo3(signature = (pose, frame = None))]
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn leg_wrenches<'py>(
         &self,
         py: Python<'py>,
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
+        check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame)?;
+        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
         Ok(mat6_out(py, &(f.twist_to_base().transpose() * legs.wrenches)))
     }
 
-    /// Stiffness `K = Σ kᵢ wᵢwᵢᵀ` at a pose in `frame` (default "base"), shape (6, 6), acting on
+    /// Stiffness `K = Σ kᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6), acting on
     /// twists `(ω; v)`.
-    #[pyo3(signature = (pose, frame = None))]
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn stiffness<'py>(
         &self,
         py: Python<'py>,
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
+        check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame)?;
+        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
         Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.stiffness_base(&legs))))
     }
 
-    /// Damping `D = Σ δᵢ wᵢwᵢᵀ` at a pose in `frame` (default "base"), shape (6, 6).
-    #[pyo3(signature = (pose, frame = None))]
+    /// Damping `D = Σ δᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6).
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn damping<'py>(
         &self,
         py: Python<'py>,
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
+        check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame)?;
+        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
         Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.damping_base(&legs))))
     }
 
     /// Inertia `N = [[I_o, mC], [mCᵀ, m I]]` about the frame's origin at a pose, in `frame`
-    /// (default "base"), shape (6, 6); `½ sᵀNs` is the kinetic energy of the twist `s`.
-    #[pyo3(signature = (pose, frame = None))]
+    /// (default "com"), shape (6, 6); `½ sᵀNs` is the kinetic energy of the twist `s`.
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn inertia<'py>(
         &self,
         py: Python<'py>,
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
+        check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (pose, _, f) = self.legs_and_frame(pose, frame)?;
+        let (pose, _, f) = self.legs_and_frame(pose, frame, check_stroke)?;
         Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.payload.inertia_base(&pose))))
     }
 
@@ -437,80 +474,101 @@ impl PyPlatform {
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, _, f) = self.legs_and_frame(pose, frame)?;
+        let (_, _, f) = self.legs_and_frame(pose, frame, false)?;
         Ok(frame_out(py, &f))
     }
 
     /// Harmonic screws (`K s = μ² N s`) and the 12 damped eigenvalues at a pose. The screws
-    /// are in `frame` (default "base"); frequencies and eigenvalues do not depend on it.
-    #[pyo3(signature = (pose, frame = None))]
-    fn modes(&self, pose: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<PyModes> {
-        let frame = frame_arg(frame, FrameChoice::Base)?;
-        Ok(PyModes::from_analysis(&self.analysis(pose, frame)?))
+    /// are in `frame` (default "com"); frequencies and eigenvalues do not depend on it.
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
+    fn modes(
+        slf: &Bound<'_, Self>,
+        pose: &Bound<'_, PyAny>,
+        frame: Option<&Bound<'_, PyAny>>,
+        check_stroke: bool,
+    ) -> PyResult<PyModes> {
+        let (a, origin) = analyze_pose(slf, pose, frame, check_stroke)?;
+        Ok(PyModes::from_analysis(&a, origin))
     }
 
     /// The over-damping verdict at a pose; `min_eig` (the least eigenvalue of `ξ²K − 4N`) is
     /// in `frame` (default "com").
-    #[pyo3(signature = (pose, frame = None))]
-    fn overdamping(&self, pose: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<PyOverdamping> {
-        let frame = frame_arg(frame, FrameChoice::Com)?;
-        Ok(PyOverdamping(self.analysis(pose, frame)?.overdamping))
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
+    fn overdamping(
+        slf: &Bound<'_, Self>,
+        pose: &Bound<'_, PyAny>,
+        frame: Option<&Bound<'_, PyAny>>,
+        check_stroke: bool,
+    ) -> PyResult<PyOverdamping> {
+        let (a, origin) = analyze_pose(slf, pose, frame, check_stroke)?;
+        Ok(PyOverdamping(a.overdamping, origin))
     }
 
     /// Everything about one pose (matrices, screws and `min_eig` in `frame`, default "com").
-    #[pyo3(signature = (pose, frame = None))]
-    fn analyze(&self, pose: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<PyAnalysis> {
-        let frame = frame_arg(frame, FrameChoice::Com)?;
-        Ok(PyAnalysis(self.analysis(pose, frame)?))
+    #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
+    fn analyze(
+        slf: &Bound<'_, Self>,
+        pose: &Bound<'_, PyAny>,
+        frame: Option<&Bound<'_, PyAny>>,
+        check_stroke: bool,
+    ) -> PyResult<PyAnalysis> {
+        let (a, origin) = analyze_pose(slf, pose, frame, check_stroke)?;
+        Ok(PyAnalysis(a, origin))
     }
 
-    /// The sweep's columns for the poses of an `(n, 6)` array (rows `x, y, z` in m,
-    /// `roll, pitch, yaw` in rad), in parallel with the interpreter released. Returns a dict
-    /// of numpy columns named as the CLI's (`pose_id` is the row index; angles in degrees);
-    /// nullable columns are `numpy.ma.MaskedArray`, masked where null.
-    #[pyo3(signature = (poses, *, frame = None, columns = None, threads = None))]
+    /// The sweep's columns for many poses, in parallel with the interpreter released: an
+    /// `(n, 6)` array (rows `x, y, z` in m, `roll, pitch, yaw` in rad, or in degrees with
+    /// `degrees=True`), or a table read by column name (a dict, pandas or polars DataFrame,
+    /// pyarrow Table with columns `x_m … yaw_deg` in degrees, or `x, y, z, roll, pitch, yaw`
+    /// in radians, or degrees with `degrees=True`). Returns a `Result` (a dict of numpy
+    /// columns named as the CLI's; `pose_id` is the row index; angles in degrees); nullable
+    /// columns are `numpy.ma.MaskedArray`, masked where null.
+    #[pyo3(signature = (poses, *, frame = None, columns = None, degrees = false, threads = None))]
     fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         poses: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
         columns: Option<&Bound<'py, PyAny>>,
-        threads: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let poses = crate::convert::poses_arg(poses)?;
+        degrees: bool,
+        threads: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let poses = crate::convert::poses_arg(poses, degrees)?;
         let frame = frame_arg(frame, FrameChoice::Com)?;
-        table::evaluate(py, &self.inner, &poses, frame, columns, threads)
+        let threads = threads_arg(threads)?;
+        table::evaluate(slf, &poses, frame, columns, threads)
     }
 
     /// A grid sweep (the CLI's grid syntax, e.g. `"x=-0.1:0.1:41,yaw=-10:10:5"`; unnamed axes
     /// stay at home), optionally one shard `"K/N"` of it, in parallel with the interpreter
     /// released. Returns the dict of numpy columns of `evaluate`, rows in pose-id order.
-    #[pyo3(signature = (grid = "", *, columns = None, shard = None, frame = None, threads = None))]
+    #[pyo3(signature = (grid = None, *, columns = None, shard = None, frame = None, threads = None))]
     fn sweep<'py>(
-        &self,
-        py: Python<'py>,
-        grid: &str,
+        slf: &Bound<'py, Self>,
+        grid: Option<&Bound<'py, PyAny>>,
         columns: Option<&Bound<'py, PyAny>>,
         shard: Option<&Bound<'py, PyAny>>,
         frame: Option<&Bound<'py, PyAny>>,
-        threads: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+        threads: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let grid = grid_arg(grid)?;
         let frame = frame_arg(frame, FrameChoice::Com)?;
-        table::sweep(py, &self.inner, grid, shard, frame, columns, threads)
+        let threads = threads_arg(threads)?;
+        table::sweep(slf, &grid, shard, frame, columns, threads)
     }
 
     /// The key-value metadata of `sweep(grid, ...)` with the CLI's `stewart_vib.*` keys
     /// (version, normalised platform JSON, grid, frame, shard, pose ids, columns).
-    #[pyo3(signature = (grid = "", *, columns = None, shard = None, frame = None))]
+    #[pyo3(signature = (grid = None, *, columns = None, shard = None, frame = None))]
     fn sweep_metadata(
         &self,
-        grid: &str,
+        grid: Option<&Bound<'_, PyAny>>,
         columns: Option<&Bound<'_, PyAny>>,
         shard: Option<&Bound<'_, PyAny>>,
         frame: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<std::collections::BTreeMap<String, String>> {
+        let grid = grid_arg(grid)?;
         let frame = frame_arg(frame, FrameChoice::Com)?;
-        Ok(table::metadata(&self.inner, grid, shard, frame, columns)?.into_iter().collect())
+        Ok(table::metadata(&self.inner, &grid, shard, frame, columns)?.into_iter().collect())
     }
 
     fn __repr__(&self) -> String {
@@ -528,13 +586,17 @@ impl PyPlatform {
     }
 }
 
+/// A grid spec in the CLI's syntax (`None`: the home pose alone).
+fn grid_arg(grid: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    grid.map_or_else(
+        || Ok(String::new()),
+        |g| crate::convert::str_arg(g, "grid", "a grid spec such as \"x=-0.1:0.1:41,yaw=-10:10:5\""),
+    )
+}
+
 /// `None` or the number, as Python prints them.
 pub(crate) fn py_opt(x: Option<f64>) -> String {
     x.map_or_else(|| "None".into(), |v| format!("{v:?}"))
-}
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type().name().map_or_else(|_| "object".into(), |n| n.to_string())
 }
 
 /// A Python value (dicts, lists, tuples, numbers, strings, None, numpy arrays and scalars)
@@ -560,7 +622,7 @@ fn to_json_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Val
         let mut map = serde_json::Map::new();
         for (k, v) in d.iter() {
             let key: String =
-                k.extract().map_err(|_| invalid(path, format!("key {}", type_name(&k)), "keys must be strings"))?;
+                k.extract().map_err(|_| wrong_type(path, format!("key {}", type_name(&k)), "keys must be strings"))?;
             let sub = if path == "platform dict" { key.clone() } else { format!("{path}.{key}") };
             map.insert(key, to_json_value(&v, &sub)?);
         }
@@ -576,5 +638,5 @@ fn to_json_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Val
     {
         return to_json_value(&v, path);
     }
-    Err(invalid(path, type_name(obj), "must be a dict, list, number, string or None"))
+    Err(wrong_type(path, type_name(obj), "must be a dict, list, number, string or None"))
 }

@@ -2,10 +2,56 @@
 
 use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::prelude::*;
-use stewart_vib::{Analysis, DampedModes, Eigenstiffnesses, HarmonicModes, Overdamping, screw_axis};
+use pyo3::types::PyTuple;
+use stewart_vib::{Analysis, DampedModes, Eigenstiffnesses, FrameChoice, HarmonicModes, Overdamping, screw_axis};
 
 use crate::convert::{complex_out, frame_out, guarded, mat6_arg, mat6_out, vec_out};
-use crate::platform::{PyPose, py_opt};
+use crate::platform::{PyPlatform, PyPose, analyze_pose, py_opt};
+
+/// How a per-pose result was made: what pickling it needs to make it again (the analysis
+/// is deterministic, so the rebuilt result has the same bits).
+pub(crate) struct Origin {
+    pub(crate) platform: Py<PyPlatform>,
+    pub(crate) pose: [f64; 6],
+    pub(crate) frame: FrameChoice,
+    pub(crate) check_stroke: bool,
+}
+
+impl Origin {
+    fn clone_ref(&self, py: Python<'_>) -> Self {
+        Origin { platform: self.platform.clone_ref(py), ..*self }
+    }
+
+    /// `(stewart_vib._native._rebuild, (kind, platform, pose, frame, check_stroke))`.
+    fn reduce<'py>(&self, py: Python<'py>, kind: &str) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let rebuild = py.import("stewart_vib._native")?.getattr("_rebuild")?;
+        let frame = match self.frame {
+            FrameChoice::Custom(f) => frame_out(py, &f).into_any(),
+            named => named.name().into_pyobject(py)?.into_any(),
+        };
+        let pose = PyTuple::new(py, self.pose)?;
+        let args = (kind, self.platform.clone_ref(py), pose, frame, self.check_stroke).into_pyobject(py)?;
+        Ok((rebuild, args))
+    }
+}
+
+/// Unpickle a `Modes`, `Overdamping` or `Analysis` by analysing the pose again.
+#[pyfunction]
+pub(crate) fn _rebuild<'py>(
+    kind: &str,
+    platform: &Bound<'py, PyPlatform>,
+    pose: &Bound<'py, PyAny>,
+    frame: &Bound<'py, PyAny>,
+    check_stroke: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = platform.py();
+    let (a, origin) = analyze_pose(platform, pose, Some(frame), check_stroke)?;
+    Ok(match kind {
+        "modes" => PyModes::from_analysis(&a, origin).into_pyobject(py)?.into_any(),
+        "overdamping" => PyOverdamping(a.overdamping, origin).into_pyobject(py)?.into_any(),
+        _ => PyAnalysis(a, origin).into_pyobject(py)?.into_any(),
+    })
+}
 
 fn py_bool(b: bool) -> &'static str {
     if b { "True" } else { "False" }
@@ -17,11 +63,12 @@ fn py_bool(b: bool) -> &'static str {
 pub struct PyModes {
     harmonic: HarmonicModes,
     damped: DampedModes,
+    origin: Origin,
 }
 
 impl PyModes {
-    pub(crate) fn from_analysis(a: &Analysis) -> Self {
-        PyModes { harmonic: a.modes.clone(), damped: a.damped.clone() }
+    pub(crate) fn from_analysis(a: &Analysis, origin: Origin) -> Self {
+        PyModes { harmonic: a.modes.clone(), damped: a.damped.clone(), origin }
     }
 }
 
@@ -77,6 +124,9 @@ impl PyModes {
     fn proportional_xi(&self) -> Option<f64> {
         self.damped.proportional_xi
     }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        self.origin.reduce(py, "modes")
+    }
     fn __repr__(&self) -> String {
         format!(
             "Modes(frequencies_hz={:?}, damping_ratios={:?})",
@@ -88,7 +138,7 @@ impl PyModes {
 
 /// The over-damping verdict at one pose (paper §7).
 #[pyclass(name = "Overdamping", module = "stewart_vib", frozen)]
-pub struct PyOverdamping(pub(crate) Overdamping);
+pub struct PyOverdamping(pub(crate) Overdamping, pub(crate) Origin);
 
 #[pymethods]
 impl PyOverdamping {
@@ -110,14 +160,17 @@ impl PyOverdamping {
         self.0.overdamped
     }
     /// `2/μ_min`, s: the least `ξ = δ/k` (equal for every leg) that over-damps this pose;
-    /// None at a singular pose.
+    /// None at a singular pose (the sweep's column `xi_req_s`).
     #[getter]
-    fn xi_required_s(&self) -> Option<f64> {
+    fn xi_req_s(&self) -> Option<f64> {
         self.0.xi_required_s
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        self.1.reduce(py, "overdamping")
     }
     fn __repr__(&self) -> String {
         format!(
-            "Overdamping(min_eig={}, margin={}, overdamped={}, xi_required_s={})",
+            "Overdamping(min_eig={}, margin={}, overdamped={}, xi_req_s={})",
             py_opt(self.0.min_eig),
             py_opt(self.0.margin),
             py_bool(self.0.overdamped),
@@ -168,7 +221,7 @@ pub(crate) fn eigenstiffnesses(matrix: &Bound<'_, PyAny>) -> PyResult<PyEigensti
 
 /// Everything about one pose: legs, `K`, `D`, `N`, screws and `min_eig` in one frame.
 #[pyclass(name = "Analysis", module = "stewart_vib", frozen)]
-pub struct PyAnalysis(pub(crate) Analysis);
+pub struct PyAnalysis(pub(crate) Analysis, pub(crate) Origin);
 
 #[pymethods]
 impl PyAnalysis {
@@ -187,7 +240,7 @@ impl PyAnalysis {
     fn leg_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, &self.0.legs.lengths)
     }
-    /// Every leg inside its stroke.
+    /// Every leg inside its stroke (False only with `check_stroke=False`).
     #[getter]
     fn reachable(&self) -> bool {
         self.0.reachable
@@ -223,12 +276,15 @@ impl PyAnalysis {
         mat6_out(py, &self.0.inertia)
     }
     #[getter]
-    fn modes(&self) -> PyModes {
-        PyModes::from_analysis(&self.0)
+    fn modes(&self, py: Python<'_>) -> PyModes {
+        PyModes::from_analysis(&self.0, self.1.clone_ref(py))
     }
     #[getter]
-    fn overdamping(&self) -> PyOverdamping {
-        PyOverdamping(self.0.overdamping)
+    fn overdamping(&self, py: Python<'_>) -> PyOverdamping {
+        PyOverdamping(self.0.overdamping, self.1.clone_ref(py))
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        self.1.reduce(py, "analysis")
     }
     fn __repr__(&self) -> String {
         format!(

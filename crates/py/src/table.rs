@@ -12,10 +12,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rayon::prelude::*;
 use stewart_vib::{
-    Column, ColumnType, Evaluator, FrameChoice, Grid, Platform, Row, Shard, Value, parse_columns, warm_pieces,
+    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, Row, Shard, Value, parse_columns,
+    warm_pieces,
 };
 
-use crate::convert::{StewartError, guard, invalid};
+use crate::convert::{StewartError, guard, invalid, type_name, wrong_type};
+use crate::platform::PyPlatform;
 
 /// Poses evaluated per release of the interpreter: between windows `Ctrl-C` is checked.
 const WINDOW: usize = 1 << 15;
@@ -100,29 +102,33 @@ impl Table {
     }
 }
 
-/// `None` → the default columns; a string in the CLI's syntax (`"legs,modes"`, `"all"`,
-/// `"f3_hz,zeta2"`) or a sequence of such strings.
+/// `None` → the default columns (the CLI's); otherwise the pose columns (`pose_id`,
+/// `x_m … yaw_deg`) and what is asked for: a string in the CLI's syntax (`"legs,modes"`,
+/// `"default"`, `"all"`, `"f3_hz,zeta2"`) or a sequence of such strings. In canonical order
+/// (the CLI's), without repeats. (The CLI's `--columns` always adds to the default columns:
+/// `columns="default,legs"` is its `--columns legs`.)
 fn columns_arg(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Column>> {
-    let spec = match columns {
-        None => String::new(),
-        Some(c) => {
-            if let Ok(s) = c.extract::<String>() {
-                s
-            } else if c.is_instance_of::<PyList>() || c.is_instance_of::<PyTuple>() {
-                let items: Vec<String> = c.extract().map_err(|_| {
-                    invalid("columns", "a sequence with a non-string item", "must be a string or a sequence of strings")
-                })?;
-                items.join(",")
-            } else {
-                return Err(invalid(
-                    "columns",
-                    c.get_type().name().map_or_else(|_| "object".into(), |n| n.to_string()),
-                    "must be a string (\"default\", \"legs\", \"modes\", \"all\" or column names) or a list of them",
-                ));
-            }
-        }
+    const WHAT: &str = "must be a string (\"default\", \"legs\", \"modes\", \"all\" or column names) or a list of them";
+    let Some(c) = columns.filter(|c| !c.is_none()) else { return Ok(DEFAULT_COLUMNS.to_vec()) };
+    let items: Vec<String> = if let Ok(s) = c.extract::<String>() {
+        vec![s]
+    } else if c.is_instance_of::<PyList>() || c.is_instance_of::<PyTuple>() {
+        c.extract().map_err(|_| wrong_type("columns", "a sequence with a non-string item", WHAT))?
+    } else {
+        return Err(wrong_type("columns", type_name(c), WHAT));
     };
-    parse_columns(&spec).map_err(|e| StewartError::new_err(e.to_string()))
+    let mut chosen: Vec<Column> = DEFAULT_COLUMNS[..7].to_vec();
+    for item in items.iter().flat_map(|s| s.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
+        // the core's parser adds the default columns to every selection: keep only what
+        // the item names
+        let named = parse_columns(item).map_err(|e| StewartError::new_err(e.to_string()))?;
+        if item == "default" || item == "all" {
+            chosen.extend(named);
+        } else {
+            chosen.extend(named.into_iter().filter(|c| !DEFAULT_COLUMNS.contains(c) || c.name() == item));
+        }
+    }
+    Ok(Column::all().into_iter().filter(|c| chosen.contains(c)).collect())
 }
 
 /// `None` → the whole grid; `"K/N"` or `(K, N)`, 1-based.
@@ -133,7 +139,7 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     } else if let Ok((k, n)) = s.extract::<(i64, i64)>() {
         format!("{k}/{n}")
     } else {
-        return Err(invalid(
+        return Err(wrong_type(
             "shard",
             s.repr().map_or_else(|_| "?".into(), |r| r.to_string()),
             "must be \"K/N\" or (K, N)",
@@ -158,7 +164,6 @@ fn run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let pool = match threads {
         None => None,
-        Some(0) => return Err(invalid("threads", 0, "must be >= 1 (or None for all cores)")),
         Some(t) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
@@ -193,16 +198,32 @@ fn run<'py>(
     table.into_dict(py)
 }
 
-/// `evaluate(poses)`: rows `x, y, z` (m), `roll, pitch, yaw` (rad); `pose_id` = row index.
+/// The columns as a `stewart_vib.Result` (a dict with the platform and the metadata).
+fn result<'py>(
+    slf: &Bound<'py, PyPlatform>,
+    columns: Bound<'py, PyDict>,
+    metadata: Vec<(String, String)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = slf.py();
+    let meta = PyDict::new(py);
+    for (k, v) in metadata {
+        meta.set_item(k, v)?;
+    }
+    py.import("stewart_vib._result")?.getattr("Result")?.call1((columns, meta, slf))
+}
+
+/// `evaluate(poses)`: grid coordinates `x, y, z` (m), `roll, pitch, yaw` (deg); `pose_id` =
+/// row index.
 pub(crate) fn evaluate<'py>(
-    py: Python<'py>,
-    platform: &Platform,
+    slf: &Bound<'py, PyPlatform>,
     poses: &[[f64; 6]],
     frame: FrameChoice,
-    columns: Option<&Bound<'py, PyAny>>,
+    columns_obj: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let columns = columns_arg(columns)?;
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = slf.py();
+    let platform = &slf.get().inner;
+    let columns = columns_arg(columns_obj)?;
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
     // at a time in SIMD lanes
@@ -210,31 +231,40 @@ pub(crate) fn evaluate<'py>(
         poses[range.clone()]
             .par_chunks(PIECE as usize)
             .enumerate()
-            .map(|(k, chunk)| {
-                let coordinates: Vec<[f64; 6]> = chunk
-                    .iter()
-                    .map(|p| [p[0], p[1], p[2], p[3].to_degrees(), p[4].to_degrees(), p[5].to_degrees()])
-                    .collect();
-                let mut out = Vec::with_capacity(chunk.len());
+            .map(|(k, coordinates)| {
+                let mut out = Vec::with_capacity(coordinates.len());
                 let first = (range.start + k * PIECE as usize) as u64;
-                evaluator.evaluate_poses(first, &coordinates, &mut out).map(|()| out)
+                evaluator.evaluate_poses(first, coordinates, &mut out).map(|()| out)
             })
             .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
-    run(py, poses.len(), &rows, &columns, threads)
+    let table = run(py, poses.len(), &rows, &columns, threads)?;
+    let version = env!("CARGO_PKG_VERSION");
+    let names: Vec<String> = columns.iter().map(Column::name).collect();
+    let metadata = [
+        ("stewart_vib.version", version.to_owned()),
+        ("stewart_vib.tool", format!("stewart_vib (Python) {version}")),
+        ("stewart_vib.platform", platform.to_json()),
+        ("stewart_vib.frame", frame.name().to_owned()),
+        ("stewart_vib.columns", names.join(",")),
+    ];
+    result(slf, table, metadata.into_iter().map(|(k, v)| (k.to_owned(), v)).collect())
 }
 
 /// `sweep(grid, shard)`: the CLI's grid and shard semantics.
 pub(crate) fn sweep<'py>(
-    py: Python<'py>,
-    platform: &Platform,
-    grid: &str,
-    shard: Option<&Bound<'py, PyAny>>,
+    slf: &Bound<'py, PyPlatform>,
+    grid_spec: &str,
+    shard_obj: Option<&Bound<'py, PyAny>>,
     frame: FrameChoice,
-    columns: Option<&Bound<'py, PyAny>>,
+    columns_obj: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let columns = columns_arg(columns)?;
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = slf.py();
+    let platform = &slf.get().inner;
+    let grid = grid_spec;
+    let shard = shard_obj;
+    let columns = columns_arg(columns_obj)?;
     let shard = shard_arg(shard)?;
     let grid = Grid::parse(grid, &platform.home).map_err(|e| StewartError::new_err(e.to_string()))?;
     let ids = shard.range(grid.len());
@@ -262,7 +292,8 @@ pub(crate) fn sweep<'py>(
             })
             .collect()
     };
-    run(py, n as usize, &rows, &columns, threads)
+    let table = run(py, n as usize, &rows, &columns, threads)?;
+    result(slf, table, metadata(platform, grid_spec, shard_obj, frame, columns_obj)?)
 }
 
 /// The key-value metadata of a sweep, with the CLI's keys (`stewart_vib.*`): what
@@ -313,4 +344,55 @@ pub(crate) fn column_info(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(S
             (c.name(), t, c.nullable())
         })
         .collect())
+}
+
+/// The unit of a column, as the CLI's README lists it (`""`: dimensionless or a count).
+fn unit(c: Column) -> &'static str {
+    match c {
+        Column::PoseId
+        | Column::Reachable
+        | Column::Singular
+        | Column::ZetaMin
+        | Column::Margin
+        | Column::Overdamped
+        | Column::Zeta(_) => "",
+        Column::Coord(0..=2) | Column::Leg(_) => "m",
+        Column::Coord(_) => "deg",
+        Column::FMin | Column::FMax | Column::Freq(_) => "Hz",
+        Column::DecayMin => "1/s",
+        Column::MinEig => "mixed (the block units of xi^2 K - 4N in the frame)",
+        Column::XiReq => "s",
+        Column::HarmonicPitch(_) => "m/rad",
+    }
+}
+
+/// `{name: unit}` of every column.
+#[pyfunction]
+pub(crate) fn _column_units() -> std::collections::BTreeMap<String, &'static str> {
+    Column::all().into_iter().map(|c| (c.name(), unit(c))).collect()
+}
+
+/// `(axis, column, named, values)` of one grid axis.
+type AxisInfo<'py> = (&'static str, String, bool, Bound<'py, PyArray1<f64>>);
+
+/// The axes of a grid (the CLI's syntax; unnamed axes at `platform`'s home) as
+/// `(normalised grid, [(axis, column, named, values)])`, values by index as the sweep
+/// computes them.
+#[pyfunction]
+pub(crate) fn _grid_axes<'py>(
+    py: Python<'py>,
+    grid: &str,
+    platform: &Bound<'py, PyPlatform>,
+) -> PyResult<(String, Vec<AxisInfo<'py>>)> {
+    let g = Grid::parse(grid, &platform.get().inner.home).map_err(|e| StewartError::new_err(e.to_string()))?;
+    let axes = g
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let values: Vec<f64> = (0..a.count).map(|k| a.value(k)).collect();
+            (stewart_vib::AXES[i], Column::Coord(i as u8).name(), a.named, PyArray1::from_vec(py, values))
+        })
+        .collect();
+    Ok((g.to_string(), axes))
 }

@@ -53,7 +53,7 @@ def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
             "min_eig": o.min_eig,
             "margin": o.margin,
             "overdamped": o.overdamped,
-            "xi_req_s": o.xi_required_s,
+            "xi_req_s": o.xi_req_s,
         }
         values.update(zip(MODES, [*f, *m.damping_ratios, *m.pitches]))
         for name, v in values.items():
@@ -117,7 +117,8 @@ def test_default_columns_and_types():
     assert_array_equal(r["yaw_deg"], np.tile([-10.0, 0.0, 10.0], 3))
     assert_array_equal(r["z_m"], 0.6)
     names = [n for n, _, _ in sv.column_info(["legs", "f3_hz"])]
-    assert names == DEFAULT + LEGS + ["f3_hz"]
+    assert names == DEFAULT[:7] + LEGS + ["f3_hz"]
+    assert [n for n, _, _ in sv.column_info("default,legs")] == DEFAULT + LEGS
 
 
 def test_sweep_equals_evaluate_of_the_same_poses():
@@ -243,7 +244,7 @@ def run_cli(tmp_path: Path, *args: str) -> tuple[pa.Table, dict[str, str]]:
 CLI_CASES = [
     ("x=-0.1:0.1:5,y=-0.08:0.08:3,yaw=-15:15:4", {}, []),
     ("x=-0.05:0.05:3,z=0.5:0.8:7,roll=-4:4:3", {"columns": "all", "frame": "base"}, ["--columns", "all", "--frame", "base"]),
-    ("x=-0.1:0.1:11,pitch=-5:5:3", {"columns": "legs,f2_hz", "shard": "2/3"}, ["--columns", "legs,f2_hz", "--shard", "2/3"]),
+    ("x=-0.1:0.1:11,pitch=-5:5:3", {"columns": "default,legs,f2_hz", "shard": "2/3"}, ["--columns", "legs,f2_hz", "--shard", "2/3"]),
 ]
 
 
@@ -271,7 +272,7 @@ def test_sweep_equals_the_cli_parquet_for_a_platform_file(tmp_path, rng):
     path.write_text(p.to_json())
     grid = "x=-0.12:0.12:9,z=0.55:0.75:5,yaw=-5:5:3"
     cli, _ = run_cli(tmp_path, "--grid", grid, "--platform", str(path), "--columns", "modes")
-    ours = sv.to_arrow(sv.Platform.from_file(path).sweep(grid, columns="modes"))
+    ours = sv.to_arrow(sv.Platform.from_file(path).sweep(grid, columns="default,modes"))
     assert ours.schema == cli.schema.remove_metadata()
     assert cli.column("min_eig").null_count == cli.num_rows  # non-proportional damping
     assert 0 < cli.column("f_min_hz").null_count < cli.num_rows  # some unreachable rows

@@ -1,5 +1,6 @@
-"""Every bad input raises `StewartError` (a `ValueError`) whose message names the argument
-and the value; no `PanicException` reaches Python."""
+"""Every bad value raises `StewartError` (a `ValueError`) and every wrong type `TypeError`,
+with a message that names the argument and the value; no `PanicException` (or
+`OverflowError`) reaches Python."""
 
 from __future__ import annotations
 
@@ -42,9 +43,6 @@ CASES = [
     ("2-d pose", lambda: P.inertia(np.zeros((2, 6))), "pose:", "(2, 6)"),
     ("NaN pose", lambda: P.leg_lengths([0, 0, np.nan, 0, 0, 0]), "pose[2] (z): must be a finite number", "NaN"),
     ("inf pose", lambda: P.modes([0, 0, 0.6, 0, np.inf, 0]), "pose[4] (pitch)", "inf"),
-    ("text pose", lambda: P.damping("abcdef"), "pose:", "str"),
-    ("complex pose", lambda: P.stiffness(np.array(HOME, complex)), "pose:", "complex"),
-    ("None pose", lambda: P.stiffness(None), "pose:", "shape ()"),
     ("NaN Pose", lambda: sv.Pose(0, 0, float("nan")), "pose z", "NaN"),
     ("poses 1-d", lambda: P.evaluate(np.zeros(6)), "poses: must be an (n, 6) float array", "(6,)"),
     ("poses (n, 5)", lambda: P.evaluate(np.zeros((4, 5))), "poses:", "(4, 5)"),
@@ -67,22 +65,25 @@ CASES = [
     ("grid too large", lambda: P.sweep("x=0:1:10000,y=0:1:10000"), "grid: is too large", "100000000 poses"),
     ("shard order", lambda: P.sweep("x=0:1:3", shard="3/2"), "shard: must be K/N", "3/2"),
     ("shard zero", lambda: P.sweep("x=0:1:3", shard=(0, 2)), "shard: must be K/N", "0/2"),
-    ("shard type", lambda: P.sweep("x=0:1:3", shard=1.5), "shard: must be", "1.5"),
     ("columns", lambda: P.sweep("x=0", columns="f7_hz"), "columns: unknown column", "f7_hz"),
     ("columns list", lambda: P.evaluate(np.array([HOME]), columns=["legs", "nope"]), "unknown column", "nope"),
-    ("columns type", lambda: P.sweep("x=0", columns=3), "columns: must be a string", "int"),
-    ("threads", lambda: P.sweep("x=0", threads=0), "threads: must be >= 1", "0"),
+    ("threads", lambda: P.sweep("x=0", threads=0), "threads: must be between 1 and 1024", "0"),
+    ("threads negative", lambda: P.sweep("x=0", threads=-1), "threads: must be between 1 and 1024", "-1"),
+    ("threads huge", lambda: P.evaluate(np.array([HOME]), threads=2**70), "threads: must be between", "1180591620717411303424"),
+    ("threads too many", lambda: P.sweep("x=0", threads=100_000), "threads: must be between", "100000"),
+    ("masked poses", lambda: P.evaluate(np.ma.masked_array([HOME], mask=[[0, 0, 1, 0, 0, 0]])), "poses: must not have masked", "1 masked entries"),
+    ("masked pose", lambda: P.modes(np.ma.masked_array(HOME, mask=[0, 0, 0, 0, 0, 1])), "pose: must not have masked", "masked array"),
+    ("unreachable pose", lambda: P.modes([0, 0, 2, 0, 0, 0]), "pose: is unreachable: leg 1", "[0.0, 0.0, 2.0"),
+    ("pandas dtype backend", lambda: sv.sweep("x=0").to_pandas(dtype_backend="numpy"), "dtype_backend", "'numpy'"),
     # matrices
     ("eig shape", lambda: sv.eigenstiffnesses(np.eye(5)), "matrix: must be a symmetric 6×6", "(5, 5)"),
     ("eig asym", lambda: sv.eigenstiffnesses(np.arange(36.0).reshape(6, 6)), "matrix: must be symmetric", "|M − Mᵀ|"),
     ("eig NaN", lambda: sv.eigenstiffnesses(np.full((6, 6), np.nan)), "matrix[0, 0]", "NaN"),
     # platforms
     ("no file", lambda: sv.Platform.from_file("/nonexistent/hexapod.toml"), "could not read", "hexapod.toml"),
-    ("dict type", lambda: sv.Platform.from_dict([1, 2]), "platform dict: must be a dict", "list"),
     ("dict field", lambda: sv.Platform.from_dict({"geometry": {}}), "platform dict:", "payload"),
     ("dict NaN", lambda: sv.Platform.from_dict(nan_dict()), "payload.mass: must be a finite number", "NaN"),
     ("dict inertia", lambda: sv.Platform.from_dict(bad_inertia_dict()), "triangle inequality", "payload.inertia"),
-    ("dict object", lambda: sv.Platform.from_dict({"name": {1, 2}}), "name: must be a dict, list", "set"),
     ("json", lambda: sv.Platform.from_json("{"), "JSON error", "EOF"),
     ("symmetric gap", lambda: sv.Platform.symmetric(base_gap=3.0), "base_gap: must be in [0, 2π/3) rad", "3"),
     ("symmetric radius", lambda: sv.Platform.symmetric(base_radius=-1.0), "base_radius: must be > 0 m", "-1"),
@@ -105,6 +106,36 @@ def test_bad_input_raises_stewart_error(label, call, message, value):
     assert isinstance(info.value, ValueError)
 
 
+TYPE_CASES = [
+    ("text pose", lambda: P.damping("abcdef"), "pose: must be a Pose", "str"),
+    ("number string pose", lambda: P.damping("1.5"), "pose: must be a Pose", "str"),
+    ("complex pose", lambda: P.stiffness(np.array(HOME, complex)), "pose:", "complex"),
+    ("None pose", lambda: P.stiffness(None), "pose:", "NoneType"),
+    ("object poses", lambda: P.evaluate([[object()] * 6]), "poses:", "list"),
+    ("shard type", lambda: P.sweep("x=0:1:3", shard=1.5), "shard: must be", "1.5"),
+    ("columns type", lambda: P.sweep("x=0", columns=3), "columns: must be a string", "int"),
+    ("columns item", lambda: P.sweep("x=0", columns=["legs", 3]), "columns: must be a string", "non-string"),
+    ("threads float", lambda: P.sweep("x=0", threads=1.5), "threads: must be a whole number", "float"),
+    ("threads str", lambda: P.evaluate(np.array([HOME]), threads="2"), "threads: must be a whole number", "str"),
+    ("threads bool", lambda: P.sweep("x=0", threads=True), "threads: must be a whole number", "bool"),
+    ("grid type", lambda: P.sweep(3), "grid", "int"),
+    ("dict type", lambda: sv.Platform.from_dict([1, 2]), "platform dict: must be a dict", "list"),
+    ("dict object", lambda: sv.Platform.from_dict({"name": {1, 2}}), "name: must be a dict, list", "set"),
+    ("to_arrow type", lambda: sv.to_arrow(3), "columns: must be a dict", "int"),
+]
+
+
+@pytest.mark.parametrize(("label", "call", "message", "value"), TYPE_CASES, ids=[c[0] for c in TYPE_CASES])
+def test_wrong_types_raise_type_error(label, call, message, value):
+    """Python's convention: a wrong type raises TypeError (not StewartError, not OverflowError)."""
+    with pytest.raises(TypeError) as info:
+        call()
+    text = str(info.value)
+    assert not isinstance(info.value, ValueError)
+    assert message in text, text
+    assert value in text, text
+
+
 def test_stewart_error_is_importable_and_documented():
     assert issubclass(sv.StewartError, ValueError)
     assert sv.StewartError.__module__ == "stewart_vib"
@@ -125,9 +156,11 @@ def test_extreme_finite_inputs_never_panic(value):
         frame = np.eye(4)
         frame[i % 3, 3] = value
         calls += [
-            lambda pose=pose: P.stiffness(pose, frame="com"),
-            lambda pose=pose: P.modes(pose),
-            lambda pose=pose: P.overdamping(pose),
+            lambda pose=pose: P.stiffness(pose, frame="com", check_stroke=False),
+            lambda pose=pose: P.stiffness(pose),
+            lambda pose=pose: P.modes(pose, check_stroke=False),
+            lambda pose=pose: P.overdamping(pose, check_stroke=False),
+            lambda pose=pose: P.analyze(pose, check_stroke=False),
             lambda pose=pose: P.analyze(pose),
             lambda pose=pose: P.evaluate(pose[None, :], columns="all"),
             lambda frame=frame: P.overdamping(HOME, frame=frame),

@@ -140,7 +140,7 @@ def test_overdamping_matches_reference(rng, damping):
             lam = ref.eigenvalues12(k, dd, n)
             for frame in ["com", "base", random_frame(rng)]:
                 o = p.overdamping(pose, frame=frame)
-                assert o.xi_required_s == pytest.approx(2 / mu[0], rel=1e-9)
+                assert o.xi_req_s == pytest.approx(2 / mu[0], rel=1e-9)
                 if damping == "proportional":
                     kf, _, nf = ref.matrices(m, pose, frame)
                     mat = xi**2 * kf - 4 * nf

@@ -20,26 +20,30 @@ Conventions
   axes and origin in the base frame. A matrix in frame F is ``Xᵀ M X`` with
   ``X = [[R, 0], [[o]× R, R]]``.
 * Eigen-output is sorted ascending, with deterministic signs.
-* Every error is a :class:`StewartError` (a ``ValueError``) naming the argument and value.
+* An argument of the wrong type raises ``TypeError``; a wrong value (and any failure of the
+  analysis) raises :class:`StewartError`, a ``ValueError``. Both name the argument and value.
+* The default ``frame`` is ``"com"`` everywhere.
+* The per-pose methods raise ``StewartError`` at a pose with a leg outside its stroke (where
+  the sweep writes nulls), unless ``check_stroke=False``.
 
 Sweep results
 -------------
-``Platform.evaluate`` and ``Platform.sweep`` return a ``dict`` of numpy columns named as the
+``Platform.evaluate`` and ``Platform.sweep`` return a :class:`Result`, a ``dict`` of numpy
+columns named as the
 ``stewart-sweep`` CLI's (``pose_id, x_m, …, yaw_deg, reachable, …``), so
 ``pandas.DataFrame(result)`` and ``polars.DataFrame(result)`` take it as it is. Columns that
 can be null are ``numpy.ma.MaskedArray``\\ s, masked where null (the analysis columns of an
 unreachable pose, ``min_eig``/``margin`` under non-proportional damping, ``xi_req_s`` at a
 singular pose); the data under the mask is NaN (floats) or False (booleans). pandas reads
-them as NaN / missing, polars and pyarrow as nulls. :func:`to_arrow` makes a
-``pyarrow.Table`` with real nulls and the CLI's schema.
+them as NaN / missing, polars and pyarrow as nulls. :func:`to_arrow` (or
+``Result.to_arrow``) makes a ``pyarrow.Table`` with real nulls and the CLI's schema;
+``Result.to_pandas`` a DataFrame with nullable ``boolean`` / ``Float64`` columns.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
-
-import numpy as np
+from collections.abc import Sequence as _Sequence
+from typing import TYPE_CHECKING
 
 from ._native import (
     Analysis,
@@ -55,9 +59,12 @@ from ._native import (
     column_info,
     eigenstiffnesses,
 )
+from ._result import Result, to_arrow
 
 if TYPE_CHECKING:
     import pyarrow
+
+    from ._native import FrameLike
 
 __all__ = [
     "Analysis",
@@ -68,6 +75,7 @@ __all__ = [
     "Payload",
     "Platform",
     "Pose",
+    "Result",
     "StewartError",
     "__version__",
     "column_info",
@@ -79,69 +87,49 @@ __all__ = [
 ]
 
 
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
+
 def evaluate(
-    poses: Any,
+    poses: object,
     *,
     platform: Platform | None = None,
-    frame: Any = None,
-    columns: str | Sequence[str] | None = None,
+    frame: FrameLike | None = None,
+    columns: str | _Sequence[str] | None = None,
+    degrees: bool = False,
     threads: int | None = None,
-) -> dict[str, np.ndarray]:
+) -> Result:
     """``Platform.evaluate`` on ``platform`` (default: the default platform)."""
     p = Platform.default() if platform is None else platform
-    return p.evaluate(poses, frame=frame, columns=columns, threads=threads)
+    return p.evaluate(poses, frame=frame, columns=columns, degrees=degrees, threads=threads)
 
 
 def sweep(
     grid: str = "",
     *,
     platform: Platform | None = None,
-    columns: str | Sequence[str] | None = None,
+    columns: str | _Sequence[str] | None = None,
     shard: str | tuple[int, int] | None = None,
-    frame: Any = None,
+    frame: FrameLike | None = None,
     threads: int | None = None,
-) -> dict[str, np.ndarray]:
+) -> Result:
     """``Platform.sweep`` on ``platform`` (default: the default platform)."""
     p = Platform.default() if platform is None else platform
     return p.sweep(grid, columns=columns, shard=shard, frame=frame, threads=threads)
-
-
-def to_arrow(columns: Mapping[str, np.ndarray], metadata: Mapping[str, str] | None = None) -> pyarrow.Table:
-    """A ``pyarrow.Table`` of a result of ``evaluate``/``sweep``: masked entries become
-    nulls; masked-array columns are nullable fields, plain arrays non-nullable ones (the
-    CLI's Parquet schema). Needs pyarrow (``pip install stewart-vib[arrow]``)."""
-    try:
-        import pyarrow as pa
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("stewart_vib.to_arrow needs pyarrow: pip install pyarrow") from e
-    arrays = []
-    fields = []
-    for name, col in columns.items():
-        if isinstance(col, np.ma.MaskedArray):
-            arr = pa.array(np.ma.getdata(col), mask=np.ma.getmaskarray(col))
-            fields.append(pa.field(name, arr.type, nullable=True))
-        else:
-            arr = pa.array(np.asarray(col))
-            fields.append(pa.field(name, arr.type, nullable=False))
-        arrays.append(arr)
-    schema = pa.schema(fields, metadata=dict(metadata) if metadata else None)
-    return pa.Table.from_arrays(arrays, schema=schema)
 
 
 def sweep_table(
     grid: str = "",
     *,
     platform: Platform | None = None,
-    columns: str | Sequence[str] | None = None,
+    columns: str | _Sequence[str] | None = None,
     shard: str | tuple[int, int] | None = None,
-    frame: Any = None,
+    frame: FrameLike | None = None,
     threads: int | None = None,
 ) -> pyarrow.Table:
     """:func:`sweep` as a ``pyarrow.Table`` (with real nulls). The schema metadata has the
     CLI's Parquet footer keys (``Platform.sweep_metadata``): version, normalised platform
     (JSON), grid, frame, shard, pose ids, columns. ``pyarrow.parquet.write_table`` then
     writes what ``stewart-sweep`` writes."""
-    p = Platform.default() if platform is None else platform
-    result = p.sweep(grid, columns=columns, shard=shard, frame=frame, threads=threads)
-    metadata = p.sweep_metadata(grid, columns=columns, shard=shard, frame=frame)
-    return to_arrow(result, metadata)
+    return sweep(grid, platform=platform, columns=columns, shard=shard, frame=frame, threads=threads).to_arrow()

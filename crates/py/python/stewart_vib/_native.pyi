@@ -5,18 +5,20 @@ Units are SI and angles radians; screws are ``(ω; v)`` and wrenches ``(M; F)``.
 
 from collections.abc import Mapping, Sequence
 from os import PathLike
-from typing import Any, Literal, TypeAlias
+from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
+
+from ._result import Result
 
 __version__: str
 
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 ComplexArray: TypeAlias = npt.NDArray[np.complex128]
-PoseLike: TypeAlias = Pose | Sequence[float] | npt.ArrayLike
+PoseLike: TypeAlias = Pose | Sequence[float] | npt.NDArray[np.floating[Any]] | npt.NDArray[np.integer[Any]]
 """A ``Pose`` or 6 numbers ``x, y, z`` (m), ``roll, pitch, yaw`` (rad)."""
-FrameLike: TypeAlias = Literal["base", "platform", "com"] | npt.ArrayLike
+FrameLike: TypeAlias = Literal["base", "platform", "com"] | npt.NDArray[np.float64] | Sequence[Sequence[float]]
 """A frame name or a 4×4 homogeneous matrix ``[[R, o], [0, 1]]`` (the frame in the base frame)."""
 Columns: TypeAlias = str | Sequence[str]
 """Column selection in the CLI's syntax: ``"default"``, ``"legs"``, ``"modes"``, ``"all"`` or names."""
@@ -24,12 +26,13 @@ Columns: TypeAlias = str | Sequence[str]
 class StewartError(ValueError):
     """A bad argument or a failure of the analysis; the message names the argument and value."""
 
+@final
 class Pose:
     """Position ``x, y, z`` (m) and orientation ``roll, pitch, yaw`` (rad), ``R = Rz·Ry·Rx``."""
 
-    def __init__(
-        self, x: float = 0.0, y: float = 0.0, z: float = 0.0, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0
-    ) -> None: ...
+    def __new__(
+        cls, x: float = 0.0, y: float = 0.0, z: float = 0.0, roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0
+    ) -> Pose: ...
     @staticmethod
     def from_array(a: PoseLike) -> Pose: ...
     def to_array(self) -> FloatArray:
@@ -58,6 +61,7 @@ class Pose:
     def __eq__(self, other: object) -> bool: ...
     def __hash__(self) -> int: ...
 
+@final
 class Payload:
     @property
     def mass(self) -> float:
@@ -75,6 +79,7 @@ class Payload:
     def principal_axes(self) -> FloatArray:
         """Columns, platform axes, right-handed, shape (3, 3)."""
 
+@final
 class Legs:
     @property
     def stiffness(self) -> FloatArray:
@@ -90,6 +95,7 @@ class Legs:
     def proportional_xi(self) -> float | None:
         """``ξ = δ/k`` (s) when equal for every leg, else None."""
 
+@final
 class Modes:
     """Harmonic screws (``K s = μ² N s``) and damped eigenvalues (``(λ²N + λD + K) z = 0``)."""
 
@@ -118,6 +124,7 @@ class Modes:
     @property
     def proportional_xi(self) -> float | None: ...
 
+@final
 class Overdamping:
     @property
     def min_eig(self) -> float | None:
@@ -128,9 +135,10 @@ class Overdamping:
     @property
     def overdamped(self) -> bool: ...
     @property
-    def xi_required_s(self) -> float | None:
+    def xi_req_s(self) -> float | None:
         """``2/μ_min``, s; None at a singular pose."""
 
+@final
 class Eigenstiffnesses:
     @property
     def values(self) -> ComplexArray:
@@ -143,6 +151,7 @@ class Eigenstiffnesses:
     @property
     def positive_definite(self) -> bool: ...
 
+@final
 class Analysis:
     @property
     def pose(self) -> Pose: ...
@@ -152,7 +161,8 @@ class Analysis:
     @property
     def leg_lengths(self) -> FloatArray: ...
     @property
-    def reachable(self) -> bool: ...
+    def reachable(self) -> bool:
+        """Every leg inside its stroke (False only with ``check_stroke=False``)."""
     @property
     def singular(self) -> bool: ...
     @property
@@ -170,6 +180,7 @@ class Analysis:
     @property
     def overdamping(self) -> Overdamping: ...
 
+@final
 class Platform:
     """A Stewart platform: six spring-dashpot legs ``aᵢ → bᵢ``, a rigid payload, a home pose."""
 
@@ -221,45 +232,49 @@ class Platform:
     def leg_lengths(self, pose: PoseLike) -> FloatArray:
         """m, shape (6,)."""
     def reachable(self, pose: PoseLike) -> bool: ...
-    def leg_wrenches(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+    def leg_wrenches(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """Columns ``(aᵢ×uᵢ; uᵢ)`` in ``frame``, shape (6, 6)."""
-    def stiffness(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+    def stiffness(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """``K = Σ kᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
-    def damping(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+    def damping(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """``D = Σ δᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
-    def inertia(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+    def inertia(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """``N`` about the frame's origin, in ``frame``, shape (6, 6)."""
-    def frame_matrix(self, pose: PoseLike, frame: FrameLike = "base") -> FloatArray:
+    def frame_matrix(self, pose: PoseLike, frame: FrameLike | None = None) -> FloatArray:
         """The frame at the pose as a 4×4 homogeneous matrix in the base frame."""
-    def modes(self, pose: PoseLike, frame: FrameLike = "base") -> Modes: ...
-    def overdamping(self, pose: PoseLike, frame: FrameLike = "com") -> Overdamping: ...
-    def analyze(self, pose: PoseLike, frame: FrameLike = "com") -> Analysis: ...
+    def modes(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> Modes: ...
+    def overdamping(
+        self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True
+    ) -> Overdamping: ...
+    def analyze(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> Analysis: ...
     def evaluate(
         self,
-        poses: npt.ArrayLike,
+        poses: object,
         *,
-        frame: FrameLike = "com",
+        frame: FrameLike | None = None,
         columns: Columns | None = None,
+        degrees: bool = False,
         threads: int | None = None,
-    ) -> dict[str, np.ndarray]:
-        """Columns for an (n, 6) array of poses (m, rad); nullable columns are masked arrays."""
+    ) -> Result:
+        """Columns for an (n, 6) array of poses (m, rad; deg with ``degrees=True``) or a table
+        read by column name (``x_m … yaw_deg`` or ``x … yaw``); nullable columns are masked."""
     def sweep(
         self,
-        grid: str = "",
+        grid: str | None = None,
         *,
         columns: Columns | None = None,
         shard: str | tuple[int, int] | None = None,
-        frame: FrameLike = "com",
+        frame: FrameLike | None = None,
         threads: int | None = None,
-    ) -> dict[str, np.ndarray]:
+    ) -> Result:
         """Columns for a grid (CLI syntax, angles in degrees), rows in pose-id order."""
     def sweep_metadata(
         self,
-        grid: str = "",
+        grid: str | None = None,
         *,
         columns: Columns | None = None,
         shard: str | tuple[int, int] | None = None,
-        frame: FrameLike = "com",
+        frame: FrameLike | None = None,
     ) -> dict[str, str]:
         """The CLI's ``stewart_vib.*`` Parquet footer keys for this sweep."""
     def __eq__(self, other: object) -> bool: ...
@@ -269,3 +284,6 @@ def eigenstiffnesses(matrix: npt.ArrayLike) -> Eigenstiffnesses:
 
 def column_info(columns: Columns | None = None) -> list[tuple[str, str, bool]]:
     """``(name, dtype, nullable)`` of each selected column, in output order."""
+
+def _rebuild(kind: str, platform: Platform, pose: PoseLike, frame: FrameLike, check_stroke: bool) -> Any:
+    """Unpickle a ``Modes``, ``Overdamping`` or ``Analysis`` (analyses the pose again)."""
