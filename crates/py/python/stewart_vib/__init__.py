@@ -59,7 +59,7 @@ from ._native import (
     column_info,
     eigenstiffnesses,
 )
-from ._result import Result, to_arrow
+from ._result import Grid, Result, read_map, to_arrow
 
 if TYPE_CHECKING:
     import pyarrow
@@ -69,6 +69,7 @@ if TYPE_CHECKING:
 __all__ = [
     "Analysis",
     "Eigenstiffnesses",
+    "Grid",
     "Legs",
     "Modes",
     "Overdamping",
@@ -81,6 +82,7 @@ __all__ = [
     "column_info",
     "eigenstiffnesses",
     "evaluate",
+    "read_map",
     "sweep",
     "sweep_table",
     "to_arrow",

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as _np
 
-from ._native import StewartError, column_info
+from ._native import StewartError, _column_units, _grid_axes, column_info
 
 if TYPE_CHECKING:
     import pandas
@@ -55,6 +55,71 @@ class Result(dict):  # type: ignore[type-arg]
         """The column names, in order."""
         return list(self)
 
+    @property
+    def grid(self) -> Grid | None:
+        """The sweep's :class:`Grid` (None for ``evaluate``)."""
+        text = self.metadata.get("stewart_vib.grid")
+        return None if text is None else Grid(text, self.platform)
+
+    @property
+    def missing(self) -> list[tuple[int, int]]:
+        """Pose-id ranges ``[start, stop)`` of the grid that this result does not hold (the
+        other shards; the gaps between the files of ``read_map``)."""
+        if "stewart_vib.grid_poses" not in self.metadata:
+            return []
+        total = int(self.metadata["stewart_vib.grid_poses"])
+        out, at = [], 0
+        for a, b in _ranges(self.metadata.get("stewart_vib.pose_ids", f"0..{total}")):
+            if a > at:
+                out.append((at, a))
+            at = b
+        if at < total:
+            out.append((at, total))
+        return out
+
+    def to_xarray(self) -> Any:
+        """The sweep as an ``xarray.Dataset`` on its grid: the varying axes are dimensions
+        (``x_m``, …, ``yaw_deg``; values in grid order, exactly the grid's), pinned axes
+        scalar coordinates, every other column a data variable with its ``units`` in
+        ``attrs``. Nulls are NaN. Boolean columns (``reachable``, ``singular``,
+        ``overdamped``) become float64 1.0 / 0.0, NaN where null, so that they too can be
+        plotted and hold nulls. ``pose_id`` is the grid's id of every cell. Grid points this
+        result does not hold (other shards) are NaN. The Dataset's ``attrs`` hold the
+        metadata (``platform`` as JSON, ``grid``, ``grid_spec``, ``frame``, ``columns``,
+        ``version``, ``shard``, ``pose_ids``). Built by reshaping the columns in pose-id
+        (C) order. Needs xarray (``pip install stewart-vib[xarray]``)."""
+        xr = _need("xarray", "xarray")
+        grid = self.grid
+        if grid is None:
+            raise StewartError("to_xarray: needs the result of a sweep (a grid); evaluate's poses have none")
+        dims, shape, total = grid.dims, grid.shape, len(grid)
+        ids = _np.asarray(self["pose_id"], dtype=_np.int64)
+        complete = len(ids) == total and bool((ids == _np.arange(total)).all())
+        units = _column_units()
+        coords: dict[str, Any] = {}
+        for c, values in grid.axes.items():
+            attrs = {"units": units[c]}
+            coords[c] = (c, values, attrs) if c in dims else ((), values[0], attrs)
+        data_vars: dict[str, Any] = {}
+        for name, col in self.items():
+            if name in POSE_COLUMNS:
+                continue
+            if name == "pose_id":
+                data_vars[name] = (dims, _np.arange(total, dtype=_np.uint64).reshape(shape), {})
+                continue
+            data = _np.ma.getdata(col)
+            flat = _np.where(_np.ma.getmaskarray(col), _np.nan, data.astype(_np.float64))
+            if not complete:
+                full = _np.full(total, _np.nan)
+                full[ids] = flat
+                flat = full
+            attrs = {"units": units.get(name) or "1"}
+            if data.dtype == bool:
+                attrs = {"flag_meanings": "1.0 true, 0.0 false, NaN null"}
+            data_vars[name] = (dims, flat.reshape(shape), attrs)
+        attrs = {k.removeprefix("stewart_vib."): v for k, v in self.metadata.items()}
+        return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
     def to_arrow(self) -> pyarrow.Table:
         """A ``pyarrow.Table`` with real nulls, the CLI's schema and its metadata."""
         return to_arrow(self, self.metadata)
@@ -90,6 +155,59 @@ class Result(dict):  # type: ignore[type-arg]
     def __repr__(self) -> str:
         n = len(next(iter(self.values()))) if self else 0
         return f"<stewart_vib.Result: {n} rows, columns {', '.join(self)}>"
+
+
+POSE_COLUMNS = ("x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg")
+
+
+class Grid:
+    """A pose grid in the CLI's syntax (``"x=-0.1:0.1:41,yaw=-10:10:5"``; axes not named
+    stay at the platform's home pose), with its axis values computed as the sweep computes
+    them (by index, ``start + (stop − start)·i/(count − 1)``).
+
+    ``axes`` maps every column ``x_m … yaw_deg`` to its values (m, deg) in grid order;
+    ``dims`` lists the varying ones (more than one value), in pose-id order (C order, yaw
+    fastest); ``shape`` their lengths; ``len(grid)`` the number of poses. Two grids are
+    equal when they hold the same poses in the same order.
+    """
+
+    def __init__(self, spec: str = "", platform: Platform | None = None) -> None:
+        from ._native import Platform
+
+        p = Platform.default() if platform is None else platform
+        normalised, axes = _grid_axes(spec, p)
+        self.spec: str = spec
+        self.normalised: str = normalised
+        self.axes: dict[str, _np.ndarray] = {column: values for _axis, column, _named, values in axes}
+
+    @property
+    def dims(self) -> list[str]:
+        return [c for c, v in self.axes.items() if len(v) > 1]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(self.axes[c]) for c in self.dims)
+
+    def __len__(self) -> int:
+        return int(_np.prod([len(v) for v in self.axes.values()], dtype=_np.int64))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Grid) and other.normalised == self.normalised
+
+    def __hash__(self) -> int:
+        return hash(self.normalised)
+
+    def __repr__(self) -> str:
+        return f"Grid({self.normalised!r})"
+
+
+def _ranges(text: str) -> list[tuple[int, int]]:
+    """``"0..10,20..30"`` → ``[(0, 10), (20, 30)]``."""
+    out = []
+    for part in filter(None, text.split(",")):
+        a, b = part.split("..")
+        out.append((int(a), int(b)))
+    return out
 
 
 _ARROW_TYPES = {"uint64": "uint64", "float64": "float64", "bool": "bool_"}
@@ -157,3 +275,76 @@ def to_arrow(columns: Any, metadata: Mapping[str, str] | None = None) -> pyarrow
         fields.append(pa.field(name, arr.type, nullable=nullable))
     schema = pa.schema(fields, metadata=dict(metadata) if metadata else None)
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+_META = ("stewart_vib.platform", "stewart_vib.grid", "stewart_vib.frame", "stewart_vib.columns")
+
+
+def read_map(path: Any) -> Result:
+    """Read a map written by ``stewart-sweep`` (Parquet), or the shards of one: ``path`` is a
+    file, a glob (``"map-*.parquet"``) or a list of files. Returns a :class:`Result` in
+    pose-id order with the ``Platform`` rebuilt from the footer metadata (``.platform``),
+    the ``Grid`` (``.grid``), the frame and columns, ``.missing`` (pose-id ranges of the grid
+    no file holds), and ``to_arrow()``, ``to_pandas()``, ``to_polars()``, ``to_xarray()``.
+    The files must belong to one map: the same platform, grid, frame and columns, and no
+    overlapping pose ids (``StewartError`` otherwise, naming the file). Needs pyarrow."""
+    import glob
+    import os
+
+    from ._native import Platform
+
+    pq = _need("pyarrow.parquet", "arrow")
+    pa = _need("pyarrow", "arrow")
+    if isinstance(path, (str, os.PathLike)):
+        text = os.fspath(path)
+        files = sorted(glob.glob(text)) if any(ch in text for ch in "*?[") else [text]
+    elif isinstance(path, (list, tuple)):
+        files = [os.fspath(f) for f in path]
+    else:
+        raise TypeError(f"path: must be a path, a glob or a list of paths (got {type(path).__name__})")
+    if not files:
+        raise StewartError(f"path: no file matches (got {path!r})")
+    parts = []
+    for f in files:
+        try:
+            raw = pq.read_metadata(f).metadata or {}
+        except (OSError, pa.ArrowInvalid) as e:
+            raise StewartError(f"path: could not read a Parquet file (got {f!r}: {e})") from e
+        md = {k.decode(): v.decode() for k, v in raw.items() if k.startswith(b"stewart_vib.")}
+        if "stewart_vib.grid" not in md or "stewart_vib.pose_ids" not in md:
+            raise StewartError(f"path: is not a stewart-sweep map, its footer has no stewart_vib.grid (got {f!r})")
+        parts.append((f, md))
+    first, ref = parts[0]
+    for f, md in parts[1:]:
+        for key in _META:
+            if md.get(key) != ref.get(key):
+                raise StewartError(f"path: {f!r} is not a shard of the same map as {first!r}: its {key} differs")
+    parts.sort(key=lambda fm: _ranges(fm[1]["stewart_vib.pose_ids"])[0])
+    covered: list[tuple[int, int]] = []
+    tables = []
+    for f, md in parts:
+        (a, b) = _ranges(md["stewart_vib.pose_ids"])[0]
+        if covered and a < covered[-1][1]:
+            raise StewartError(f"path: {f!r} overlaps another file: pose ids {a}..{b} (the other ends at {covered[-1][1]})")
+        t = pq.read_table(f)
+        if t.num_rows != b - a:
+            raise StewartError(f"path: {f!r} has {t.num_rows} rows, its pose ids {a}..{b} say {b - a}")
+        tables.append(t)
+        if covered and covered[-1][1] == a:
+            covered[-1] = (covered[-1][0], b)
+        else:
+            covered.append((a, b))
+    table = pa.concat_tables(tables) if len(tables) > 1 else tables[0]
+    columns: dict[str, Any] = {}
+    for field in table.schema:
+        col = table.column(field.name)
+        if field.nullable:
+            fill = False if pa.types.is_boolean(field.type) else float("nan")
+            data = col.fill_null(fill).to_numpy()
+            columns[field.name] = _np.ma.MaskedArray(data, mask=col.is_null().to_numpy())
+        else:
+            columns[field.name] = col.to_numpy()
+    metadata = dict(ref)
+    metadata["stewart_vib.pose_ids"] = ",".join(f"{a}..{b}" for a, b in covered)
+    metadata["stewart_vib.shard"] = ",".join(md["stewart_vib.shard"] for _, md in parts if "stewart_vib.shard" in md)
+    return Result(columns, metadata, Platform.from_json(ref["stewart_vib.platform"]))
