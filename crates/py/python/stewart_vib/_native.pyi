@@ -58,7 +58,7 @@ class Pose:
     @property
     def matrix(self) -> FloatArray:
         """``[[R, p], [0, 1]]``, shape (4, 4)."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
 
 @final
@@ -277,7 +277,7 @@ class Platform:
         frame: FrameLike | None = None,
     ) -> dict[str, str]:
         """The CLI's ``stewart_vib.*`` Parquet footer keys for this sweep."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def eigenstiffnesses(matrix: npt.ArrayLike) -> Eigenstiffnesses:
     """Patterson–Lipkin eigenstiffnesses of a symmetric 6×6 matrix: ``M s = γ Q₀ s``."""
@@ -287,3 +287,8 @@ def column_info(columns: Columns | None = None) -> list[tuple[str, str, bool]]:
 
 def _rebuild(kind: str, platform: Platform, pose: PoseLike, frame: FrameLike, check_stroke: bool) -> Any:
     """Unpickle a ``Modes``, ``Overdamping`` or ``Analysis`` (analyses the pose again)."""
+def _column_units() -> dict[str, str]:
+    """``{column: unit}`` of every column (``""``: dimensionless)."""
+
+def _grid_axes(grid: str, platform: Platform) -> tuple[str, list[tuple[str, str, bool, FloatArray]]]:
+    """``(normalised grid, [(axis, column, named, values)])``."""
