@@ -523,7 +523,7 @@ impl PyPlatform {
     /// in radians, or degrees with `degrees=True`). Returns a `Result` (a dict of numpy
     /// columns named as the CLI's; `pose_id` is the row index; angles in degrees); nullable
     /// columns are `numpy.ma.MaskedArray`, masked where null.
-    #[pyo3(signature = (poses, *, frame = None, columns = None, degrees = false, threads = None))]
+    #[pyo3(signature = (poses, *, frame = None, columns = None, degrees = false, threads = None, progress = None))]
     fn evaluate<'py>(
         slf: &Bound<'py, Self>,
         poses: &Bound<'py, PyAny>,
@@ -531,17 +531,22 @@ impl PyPlatform {
         columns: Option<&Bound<'py, PyAny>>,
         degrees: bool,
         threads: Option<&Bound<'py, PyAny>>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let poses = crate::convert::poses_arg(poses, degrees)?;
         let frame = frame_arg(frame, FrameChoice::Com)?;
         let threads = threads_arg(threads)?;
-        table::evaluate(slf, &poses, frame, columns, threads)
+        table::evaluate(slf, &poses, frame, columns, threads, progress)
     }
 
     /// A grid sweep (the CLI's grid syntax, e.g. `"x=-0.1:0.1:41,yaw=-10:10:5"`; unnamed axes
     /// stay at home), optionally one shard `"K/N"` of it, in parallel with the interpreter
     /// released. Returns the dict of numpy columns of `evaluate`, rows in pose-id order.
-    #[pyo3(signature = (grid = None, *, columns = None, shard = None, frame = None, threads = None))]
+    #[pyo3(signature = (
+        grid = None, *, columns = None, shard = None, frame = None, threads = None, max_poses = None,
+        progress = None
+    ))]
+    #[allow(clippy::too_many_arguments, reason = "Python keyword arguments")]
     fn sweep<'py>(
         slf: &Bound<'py, Self>,
         grid: Option<&Bound<'py, PyAny>>,
@@ -549,11 +554,14 @@ impl PyPlatform {
         shard: Option<&Bound<'py, PyAny>>,
         frame: Option<&Bound<'py, PyAny>>,
         threads: Option<&Bound<'py, PyAny>>,
+        max_poses: Option<&Bound<'py, PyAny>>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let grid = grid_arg(grid)?;
         let frame = frame_arg(frame, FrameChoice::Com)?;
         let threads = threads_arg(threads)?;
-        table::sweep(slf, &grid, shard, frame, columns, threads)
+        let max_poses = max_poses_arg(max_poses)?;
+        table::sweep(slf, &grid, shard, frame, columns, threads, max_poses, progress)
     }
 
     /// The key-value metadata of `sweep(grid, ...)` with the CLI's `stewart_vib.*` keys
@@ -583,6 +591,18 @@ impl PyPlatform {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
         let from_dict = slf.get_type().getattr("from_dict")?;
         Ok((from_dict, (slf.get().to_dict(slf.py())?,)))
+    }
+}
+
+/// `max_poses=`: `None` (no limit but the in-memory one) or a whole number ≥ 1.
+fn max_poses_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    if obj.is_instance_of::<PyBool>() || !obj.is_instance_of::<PyInt>() {
+        return Err(wrong_type("max_poses", type_name(obj), "must be a whole number or None"));
+    }
+    match obj.extract::<u64>() {
+        Ok(m) if m >= 1 => Ok(Some(m)),
+        _ => Err(invalid("max_poses", obj.repr().map_or_else(|_| "?".into(), |r| r.to_string()), "must be >= 1")),
     }
 }
 

@@ -155,12 +155,80 @@ type Rows<'a> = dyn Fn(std::ops::Range<usize>) -> stewart_vib::Result<Vec<Vec<Ro
 /// Grid ids per parallel task of `sweep`, as the CLI's (the rows do not depend on it).
 const PIECE: u64 = 1024;
 
+/// `progress=`: reported after every window of poses, with the interpreter attached.
+pub(crate) enum Progress<'py> {
+    None,
+    /// `f(done, total)`.
+    Call(Bound<'py, PyAny>),
+    /// A `tqdm` bar.
+    Bar(Bound<'py, PyAny>),
+}
+
+impl<'py> Progress<'py> {
+    /// `None`/`False`: none; `True`: a tqdm bar (tqdm must be installed); a callable
+    /// `f(done, total)`.
+    pub(crate) fn new(obj: Option<&Bound<'py, PyAny>>, total: usize) -> PyResult<Self> {
+        let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Progress::None) };
+        if let Ok(b) = obj.cast::<pyo3::types::PyBool>() {
+            if !b.is_true() {
+                return Ok(Progress::None);
+            }
+            let tqdm = obj.py().import("tqdm.auto").map_err(|_| {
+                pyo3::exceptions::PyImportError::new_err(
+                    "progress=True needs tqdm (pip install tqdm); or pass a callable progress(done, total)",
+                )
+            })?;
+            let kwargs = PyDict::new(obj.py());
+            kwargs.set_item("total", total)?;
+            kwargs.set_item("unit", "pose")?;
+            return Ok(Progress::Bar(tqdm.getattr("tqdm")?.call((), Some(&kwargs))?));
+        }
+        if obj.is_callable() {
+            return Ok(Progress::Call(obj.clone()));
+        }
+        Err(wrong_type(
+            "progress",
+            type_name(obj),
+            "must be None, True (a tqdm bar) or a callable progress(done, total)",
+        ))
+    }
+
+    fn update(&self, done: usize, step: usize, total: usize) -> PyResult<()> {
+        match self {
+            Progress::None => Ok(()),
+            Progress::Call(f) => f.call1((done, total)).map(drop),
+            Progress::Bar(bar) => bar.call_method1("update", (step,)).map(drop),
+        }
+    }
+
+    fn close(&self) -> PyResult<()> {
+        match self {
+            Progress::Bar(bar) => bar.call_method0("close").map(drop),
+            _ => Ok(()),
+        }
+    }
+}
+
 fn run<'py>(
     py: Python<'py>,
     n: usize,
     rows: &Rows<'_>,
     columns: &[Column],
     threads: Option<usize>,
+    progress: &Progress<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = run_windows(py, n, rows, columns, threads, progress);
+    progress.close()?;
+    out
+}
+
+fn run_windows<'py>(
+    py: Python<'py>,
+    n: usize,
+    rows: &Rows<'_>,
+    columns: &[Column],
+    threads: Option<usize>,
+    progress: &Progress<'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pool = match threads {
         None => None,
@@ -193,6 +261,7 @@ fn run<'py>(
         })
         .map_err(StewartError::new_err)?;
         py.check_signals()?;
+        progress.update(end, end - start, n)?;
         start = end;
     }
     table.into_dict(py)
@@ -220,10 +289,12 @@ pub(crate) fn evaluate<'py>(
     frame: FrameChoice,
     columns_obj: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = slf.py();
     let platform = &slf.get().inner;
     let columns = columns_arg(columns_obj)?;
+    let progress = Progress::new(progress, poses.len())?;
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
     // at a time in SIMD lanes
@@ -238,7 +309,7 @@ pub(crate) fn evaluate<'py>(
             })
             .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
-    let table = run(py, poses.len(), &rows, &columns, threads)?;
+    let table = run(py, poses.len(), &rows, &columns, threads, &progress)?;
     let version = env!("CARGO_PKG_VERSION");
     let names: Vec<String> = columns.iter().map(Column::name).collect();
     let metadata = [
@@ -252,6 +323,7 @@ pub(crate) fn evaluate<'py>(
 }
 
 /// `sweep(grid, shard)`: the CLI's grid and shard semantics.
+#[allow(clippy::too_many_arguments, reason = "the keyword arguments of Platform.sweep")]
 pub(crate) fn sweep<'py>(
     slf: &Bound<'py, PyPlatform>,
     grid_spec: &str,
@@ -259,6 +331,8 @@ pub(crate) fn sweep<'py>(
     frame: FrameChoice,
     columns_obj: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
+    max_poses: Option<u64>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = slf.py();
     let platform = &slf.get().inner;
@@ -278,6 +352,18 @@ pub(crate) fn sweep<'py>(
             ),
         ));
     }
+    if let Some(m) = max_poses
+        && n > m
+    {
+        return Err(invalid(
+            "grid",
+            format!("{:?} ({n} poses in this shard)", grid.spec()),
+            format!(
+                "has more poses than max_poses={m} (a guard against a typo in the grid): raise max_poses, or shard it"
+            ),
+        ));
+    }
+    let progress = Progress::new(progress, n as usize)?;
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     // the CLI's evaluation (warm-started in aligned pieces), so the rows are the CLI's bit
     // for bit whatever the windows and threads
@@ -292,7 +378,7 @@ pub(crate) fn sweep<'py>(
             })
             .collect()
     };
-    let table = run(py, n as usize, &rows, &columns, threads)?;
+    let table = run(py, n as usize, &rows, &columns, threads, &progress)?;
     result(slf, table, metadata(platform, grid_spec, shard_obj, frame, columns_obj)?)
 }
 

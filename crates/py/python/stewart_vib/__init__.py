@@ -42,6 +42,7 @@ them as NaN / missing, polars and pyarrow as nulls. :func:`to_arrow` (or
 
 from __future__ import annotations
 
+from collections.abc import Callable as _Callable
 from collections.abc import Sequence as _Sequence
 from typing import TYPE_CHECKING
 
@@ -101,10 +102,11 @@ def evaluate(
     columns: str | _Sequence[str] | None = None,
     degrees: bool = False,
     threads: int | None = None,
+    progress: bool | _Callable[[int, int], object] | None = None,
 ) -> Result:
     """``Platform.evaluate`` on ``platform`` (default: the default platform)."""
     p = Platform.default() if platform is None else platform
-    return p.evaluate(poses, frame=frame, columns=columns, degrees=degrees, threads=threads)
+    return p.evaluate(poses, frame=frame, columns=columns, degrees=degrees, threads=threads, progress=progress)
 
 
 def sweep(
@@ -115,10 +117,14 @@ def sweep(
     shard: str | tuple[int, int] | None = None,
     frame: FrameLike | None = None,
     threads: int | None = None,
+    max_poses: int | None = None,
+    progress: bool | _Callable[[int, int], object] | None = None,
 ) -> Result:
     """``Platform.sweep`` on ``platform`` (default: the default platform)."""
     p = Platform.default() if platform is None else platform
-    return p.sweep(grid, columns=columns, shard=shard, frame=frame, threads=threads)
+    return p.sweep(
+        grid, columns=columns, shard=shard, frame=frame, threads=threads, max_poses=max_poses, progress=progress
+    )
 
 
 def sweep_table(

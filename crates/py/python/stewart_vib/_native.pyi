@@ -3,7 +3,7 @@
 Units are SI and angles radians; screws are ``(ω; v)`` and wrenches ``(M; F)``.
 """
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
 from typing import Any, Literal, TypeAlias, final
 
@@ -255,6 +255,7 @@ class Platform:
         columns: Columns | None = None,
         degrees: bool = False,
         threads: int | None = None,
+        progress: bool | Callable[[int, int], object] | None = None,
     ) -> Result:
         """Columns for an (n, 6) array of poses (m, rad; deg with ``degrees=True``) or a table
         read by column name (``x_m … yaw_deg`` or ``x … yaw``); nullable columns are masked."""
@@ -266,6 +267,8 @@ class Platform:
         shard: str | tuple[int, int] | None = None,
         frame: FrameLike | None = None,
         threads: int | None = None,
+        max_poses: int | None = None,
+        progress: bool | Callable[[int, int], object] | None = None,
     ) -> Result:
         """Columns for a grid (CLI syntax, angles in degrees), rows in pose-id order."""
     def sweep_metadata(
