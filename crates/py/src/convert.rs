@@ -1,6 +1,6 @@
 //! Arguments from Python (poses, frames, matrices, per-leg values) and results to numpy.
-//! Every bad argument raises [`StewartError`] with a message that names the argument and the
-//! value, in the core's format `field: reason (got value)`.
+//! A bad value raises [`StewartError`] and a wrong type `TypeError`, with a message that
+//! names the argument and the value, in the core's format `field: reason (got value)`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
