@@ -163,3 +163,9 @@ def test_read_map_of_cli_shards_equals_sweep(tmp_path, rng):
     whole = sv.Platform.from_file(path).sweep(grid)
     assert_same_columns(m, whole)
     xr.testing.assert_equal(m.to_xarray(), whole.to_xarray())
+
+
+def test_to_xarray_refuses_a_grid_too_large_for_memory():
+    part = P.sweep("x=-0.1:0.1:10000,y=-0.1:0.1:10000", shard="1/100000", columns="default")
+    with pytest.raises(sv.StewartError, match="to_xarray: the grid has 100000000 poses"):
+        part.to_xarray()

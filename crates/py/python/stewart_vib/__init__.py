@@ -37,7 +37,9 @@ unreachable pose, ``min_eig``/``margin`` under non-proportional damping, ``xi_re
 singular pose); the data under the mask is NaN (floats) or False (booleans). pandas reads
 them as NaN / missing, polars and pyarrow as nulls. :func:`to_arrow` (or
 ``Result.to_arrow``) makes a ``pyarrow.Table`` with real nulls and the CLI's schema;
-``Result.to_pandas`` a DataFrame with nullable ``boolean`` / ``Float64`` columns.
+``Result.to_pandas`` a DataFrame with nullable ``boolean`` / ``Float64`` columns;
+``Result.to_xarray`` an ``xarray.Dataset`` on the sweep's grid. :func:`read_map` reads the
+``stewart-sweep`` CLI's Parquet files (one map, or its shards) back as a ``Result``.
 """
 
 from __future__ import annotations

@@ -93,6 +93,11 @@ class Result(dict):  # type: ignore[type-arg]
         if grid is None:
             raise StewartError("to_xarray: needs the result of a sweep (a grid); evaluate's poses have none")
         dims, shape, total = grid.dims, grid.shape, len(grid)
+        if total > _MAX_CELLS:
+            raise StewartError(
+                f"to_xarray: the grid has {total} poses, more than {_MAX_CELLS} cells per variable in memory "
+                f"(got grid {self.metadata['stewart_vib.grid']!r}); map a smaller grid or read the CLI's Parquet in parts"
+            )
         ids = _np.asarray(self["pose_id"], dtype=_np.int64)
         complete = len(ids) == total and bool((ids == _np.arange(total)).all())
         units = _column_units()
@@ -156,6 +161,9 @@ class Result(dict):  # type: ignore[type-arg]
         n = len(next(iter(self.values()))) if self else 0
         return f"<stewart_vib.Result: {n} rows, columns {', '.join(self)}>"
 
+
+# the most grid cells `to_xarray` allocates per variable (as `sweep`'s in-memory limit)
+_MAX_CELLS = 50_000_000
 
 POSE_COLUMNS = ("x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg")
 
