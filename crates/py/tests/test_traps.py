@@ -308,13 +308,11 @@ def test_one_name_for_xi_req_s():
     assert "xi_req_s" in repr(o)
 
 
-@pytest.mark.xfail(
-    reason="core's Platform validation of coincident joints is being added on another branch",
-    raises=pytest.fail.Exception,  # only "DID NOT RAISE" counts as the expected failure
-    strict=False,
-)
 def test_coincident_base_joints_refused():
+    # six base joints at one point cannot hold the platform at home (as in the CLI)
     d = P.to_dict()
     d["geometry"] = {"base_joints": [[0.3, 0.1, 0.0]] * 6, "platform_joints": d["geometry"]["platform_joints"]}
-    with pytest.raises(sv.StewartError, match="base_joints"):
+    d["legs"].pop("length_min", None)
+    d["legs"].pop("length_max", None)
+    with pytest.raises(sv.StewartError, match=r"^geometry: the legs cannot hold the platform at the home pose.*base_joints"):
         sv.Platform.from_dict(d)
