@@ -1,5 +1,5 @@
 //! `stewart-sweep init`: an annotated platform file holding the embedded default platform's
-//! values (DESIGN §4), with explicit joints or the symmetric generator.
+//! values, with explicit joints or the symmetric generator.
 
 use std::fmt::Write as _;
 
@@ -30,7 +30,7 @@ pub(crate) fn platform_file(symmetric: bool, name: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# A Stewart platform for stewart-vib / stewart-sweep (DESIGN §4), written by
+        "# A Stewart platform for stewart-vib / stewart-sweep (README: \"The platform file\"), written by
 # `stewart-sweep init{}`. Units are SI (m, kg, s, N); angles in degrees.
 # Every field is read by stewart_vib::Platform::from_toml_str; unknown fields are errors.
 #
