@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""numpy baseline for `stewart-sweep`: the default columns (DESIGN §6) of the embedded
-default platform (DESIGN §4) over a pose grid, vectorised over poses and chunked.
+"""numpy baseline for `stewart-sweep`: the default columns (README, *Columns*) of the
+embedded default platform (README, *The platform file*; `stewart-sweep init` writes it)
+over a pose grid, vectorised over poses and chunked.
 
 It is meant to be the fastest *honest* numpy version of what the CLI computes, so the
 CLI's speed can be measured against it:
@@ -36,7 +37,7 @@ import time
 
 import numpy as np
 
-# --- the embedded default platform (DESIGN §4) -------------------------------------------
+# --- the embedded default platform (what `stewart-sweep init` writes) ---------------------
 
 BASE_RADIUS = 0.5
 PLATFORM_RADIUS = 0.3

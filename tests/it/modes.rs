@@ -9,7 +9,8 @@ use crate::common::{assert_close, default_with_xi_scale, random_platform, random
 
 #[test]
 fn default_platform_at_home_matches_the_design_numbers() {
-    // DESIGN §4: legs 0.6857 m, f_min = 83.12 Hz, ζ_min = 1.0446, margin = 0.364
+    // the default platform (README, *The platform file*) at its home pose, to the digits given (fixed
+    // regression values): legs 0.6857 m, f_min = 83.12 Hz, ζ_min = 1.0446, margin = 0.364
     let p = Platform::default_platform();
     let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
     for l in a.legs.lengths {

@@ -256,7 +256,7 @@ mod row_tests {
         let mut s = Summary::default();
         s.add_all(&[home, far]);
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (2, 1, 1, 0));
-        // DESIGN §4: margin 0.364 at home
+        // the default platform at its home pose has margin 0.364 (the value tests/it/modes.rs pins)
         let m = s.min_margin.unwrap();
         assert!((m.value - 0.364).abs() < 5e-4 && m.pose_id == 0, "{m:?}");
         assert!(s.max_xi_req.unwrap().value < 0.004, "over-damped at home: xi_req below xi");

@@ -1,4 +1,4 @@
-//! One pose → one row of the sweep's columns (DESIGN §6). The column names, their units and
+//! One pose → one row of the sweep's columns (the README's *Columns*). The column names, their units and
 //! their types exist here once; the CLI and the Python module only write them.
 
 #![allow(

@@ -334,10 +334,10 @@ impl Platform {
         Ok(())
     }
 
-    /// The embedded default platform of DESIGN §4: symmetric 6-6, base radius 0.5 m,
-    /// platform radius 0.3 m, both gaps 20°; 50 kg, centre of mass (0, 0, 0.05) m,
-    /// inertia diag(2, 2, 3.5) kg m²; every leg k = 2·10⁷ N/m, δ = 8·10⁴ N s/m; stroke
-    /// 0.55–0.85 m; home (0, 0, 0.6) m, level.
+    /// The embedded default platform, the one `stewart-sweep init` writes (README, *The platform
+    /// file*): symmetric 6-6, base radius 0.5 m, platform radius 0.3 m, both gaps 20°; 50 kg,
+    /// centre of mass (0, 0, 0.05) m, inertia diag(2, 2, 3.5) kg m²; every leg k = 2·10⁷ N/m,
+    /// δ = 8·10⁴ N s/m; stroke 0.55–0.85 m; home (0, 0, 0.6) m, level.
     pub fn default_platform() -> Self {
         Self::from_file(Self::default_file()).expect("the embedded default platform is valid")
     }

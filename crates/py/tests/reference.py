@@ -1,5 +1,5 @@
 """An independent numpy/scipy model of a Stewart platform, written from the paper (Selig &
-Ding) and DESIGN.md §2–§3, never calling the wheel: the tests compare the wheel with it.
+Ding) and the conventions below, never calling the wheel: the tests compare the wheel with it.
 
 Conventions: screws (ω; v), wrenches (M; F), R = Rz(yaw) Ry(pitch) Rx(roll), SI units.
 """

@@ -115,7 +115,8 @@ def test_twelve_eigenvalues_match_first_order_form(rng, damping):
 
 
 def test_default_platform_at_home_matches_design_numbers():
-    """DESIGN §4: legs 0.6857 m, f_min 83.12 Hz, ζ_min 1.0446, margin 0.364 at home."""
+    """The default platform (README, *The platform file*) at its home pose, to the digits given:
+    legs 0.6857 m, f_min 83.12 Hz, ζ_min 1.0446, margin 0.364 (fixed regression values)."""
     p = sv.Platform.default()
     home = p.home
     assert_allclose(p.leg_lengths(home), 0.6857, atol=5e-5)

@@ -80,7 +80,8 @@ fn json_equals_the_core_library() {
     check(&p, &[], "yaw=4", [0.0, 0.0, 0.6, 0.0, 0.0, 4.0], "com");
     check(&p, &[], "z=0.95", [0.0, 0.0, 0.95, 0.0, 0.0, 0.0], "com");
     assert_eq!(json(&["--pose", "z=0.95"])["reachable"].as_bool(), Some(false));
-    // home: the numbers DESIGN §4 quotes
+    // home: the default platform's f_min 83.12 Hz and margin 0.364, to the digits given (the same values the
+    // core and Python tests pin)
     let home = json(&[]);
     assert!((floats(&home["frequencies_hz"])[0] - 83.12).abs() < 0.005);
     assert!((home["margin"].as_f64().unwrap() - 0.364).abs() < 0.0005);
