@@ -1,10 +1,9 @@
 //! Float statistics that every Parquet reader trusts.
 //!
-//! arrow-rs (since 57) declares the column order of every float column in the footer as
-//! `IEEE_754_TOTAL_ORDER`, the order added to the format in 2025. Readers that predate it
-//! (pyarrow up to at least 26, and with it Dask and `pyarrow.dataset`) take an order they do
-//! not know as "no usable statistics" (`has_min_max False`), so they cannot skip row groups
-//! by a float column; arrow-rs has no setting to write the older order. Our float
+//! arrow-rs declares the column order of every float column in the footer as
+//! `IEEE_754_TOTAL_ORDER`, the newest order of the format. Readers that do not know it
+//! (pyarrow 26, and with it Dask and `pyarrow.dataset`) take it as "no usable statistics"
+//! (`has_min_max False`), so they cannot skip row groups by a float column; arrow-rs has no setting to write the older order. Our float
 //! statistics also satisfy the older `TYPE_DEFINED_ORDER`'s rules — no NaN in a bound (the
 //! sweep writes none, and [`crate::writer`] skips them), a zero minimum written as −0.0 and
 //! a zero maximum as +0.0 — so the footer can declare that order instead, which every
