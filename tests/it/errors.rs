@@ -233,3 +233,50 @@ fn grid_values_are_by_index_and_in_c_order() {
     }
     assert_eq!(next, total);
 }
+
+/// `--shard auto`: the shard of each task of a Slurm job array, from the variables Slurm
+/// sets, for the array forms people write; together the tasks cover the grid once.
+#[test]
+fn shards_from_slurm_array_environments() {
+    fn env(id: u64, min: u64, step: Option<u64>, count: u64) -> impl Fn(&str) -> Option<String> {
+        move |v: &str| match v {
+            "SLURM_ARRAY_TASK_ID" => Some(id.to_string()),
+            "SLURM_ARRAY_TASK_MIN" => Some(min.to_string()),
+            "SLURM_ARRAY_TASK_STEP" => step.map(|s| s.to_string()),
+            "SLURM_ARRAY_TASK_COUNT" => Some(count.to_string()),
+            _ => None,
+        }
+    }
+    // --array=0-15, 1-16, 1-31:2, 5-5, and 0-15 with the step unset
+    let arrays: [(Vec<u64>, u64, Option<u64>); 5] = [
+        ((0..16).collect(), 0, Some(1)),
+        ((1..=16).collect(), 1, Some(1)),
+        ((1..=31).step_by(2).collect(), 1, Some(2)),
+        (vec![5], 5, Some(1)),
+        ((0..16).collect(), 0, None),
+    ];
+    let total = 1_000_003u64;
+    for (ids, min, step) in arrays {
+        let count = ids.len() as u64;
+        let mut covered = 0..0;
+        for (k, &id) in ids.iter().enumerate() {
+            let s = Shard::from_slurm_array(env(id, min, step, count)).unwrap();
+            assert_eq!(s, Shard { index: k as u64 + 1, count }, "task {id} of {ids:?}");
+            let r = s.range(total);
+            assert_eq!(r.start, covered.end, "task {id}: shards must follow each other");
+            covered = 0..r.end;
+        }
+        assert_eq!(covered, 0..total);
+    }
+    // not an array, a broken variable, ids that are not evenly spaced (--array=1,3,7)
+    let none = |_: &str| None::<String>;
+    let msg = Shard::from_slurm_array(none).unwrap_err().to_string();
+    assert!(msg.contains("SLURM_ARRAY_TASK_ID") && msg.contains("unset") && msg.contains("--shard K/N"), "{msg}");
+    let bad = |v: &str| (v == "SLURM_ARRAY_TASK_ID").then(|| "x7".to_owned()).or_else(|| env(1, 1, Some(1), 4)(v));
+    let msg = Shard::from_slurm_array(bad).unwrap_err().to_string();
+    assert!(msg.contains("SLURM_ARRAY_TASK_ID") && msg.contains("x7"), "{msg}");
+    let msg = Shard::from_slurm_array(env(7, 1, Some(1), 3)).unwrap_err().to_string();
+    assert!(msg.contains("evenly spaced") && msg.contains("SLURM_ARRAY_TASK_ID=7"), "{msg}");
+    assert!(Shard::from_slurm_array(env(4, 1, Some(2), 16)).is_err(), "id 4 is not on the step of 2 from 1");
+    assert!(Shard::from_slurm_array(env(0, 1, Some(1), 16)).is_err(), "id below the minimum");
+}

@@ -62,6 +62,16 @@ pub(crate) enum Format {
     Csv,
 }
 
+/// `--shard`: a shard, or `auto` (from a Slurm job array's environment, read when the
+/// sweep starts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ShardArg {
+    /// `K/N`.
+    Fixed(Shard),
+    /// `auto`.
+    SlurmArray,
+}
+
 /// A column selection, always containing the default columns.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct ColumnSet(pub(crate) Vec<Column>);
@@ -87,9 +97,10 @@ pub(crate) struct SweepArgs {
     #[arg(long, value_name = "LIST", default_value = "default", value_parser = parse_column_set)]
     pub(crate) columns: ColumnSet,
     /// Sweep only shard K of N (1-based): a contiguous block of pose ids. The shards of one
-    /// grid concatenate to the whole sweep.
-    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
-    pub(crate) shard: Option<Shard>,
+    /// grid concatenate to the whole sweep. `auto`: this task's shard of a Slurm job array
+    /// (from SLURM_ARRAY_TASK_ID, _MIN, _STEP and _COUNT).
+    #[arg(long, value_name = "K/N|auto", value_parser = parse_shard)]
+    pub(crate) shard: Option<ShardArg>,
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub(crate) threads: Option<u16>,
@@ -134,8 +145,8 @@ fn parse_frame(s: &str) -> Result<FrameChoice, stewart_vib::Error> {
     s.parse()
 }
 
-fn parse_shard(s: &str) -> Result<Shard, stewart_vib::Error> {
-    s.parse()
+fn parse_shard(s: &str) -> Result<ShardArg, stewart_vib::Error> {
+    if s.trim() == "auto" { Ok(ShardArg::SlurmArray) } else { s.parse().map(ShardArg::Fixed) }
 }
 
 fn parse_column_set(s: &str) -> Result<ColumnSet, stewart_vib::Error> {
@@ -186,9 +197,11 @@ mod tests {
             "legs",
         ])
         .unwrap();
-        assert_eq!(cli.sweep.shard, Some(Shard { index: 2, count: 3 }));
+        assert_eq!(cli.sweep.shard, Some(ShardArg::Fixed(Shard { index: 2, count: 3 })));
         assert_eq!(cli.sweep.model.frame, FrameChoice::Base);
         assert_eq!(cli.sweep.columns.0.len(), 17 + 6);
+        let auto = Cli::try_parse_from(["stewart-sweep", "--out", "-", "--shard", "auto"]).unwrap();
+        assert_eq!(auto.sweep.shard, Some(ShardArg::SlurmArray));
         for bad in [["--shard", "0/4"], ["--shard", "5/4"], ["--frame", "world"], ["--columns", "nope"]] {
             let e = Cli::try_parse_from(["stewart-sweep", "--out", "-", bad[0], bad[1]]).unwrap_err();
             assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation, "{bad:?}");

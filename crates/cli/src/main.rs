@@ -25,7 +25,7 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use stewart_vib::{Evaluator, Grid, Platform, Shard};
 
-use crate::cli::{Cli, Command, Format, InitArgs, InspectArgs, SweepArgs};
+use crate::cli::{Cli, Command, Format, InitArgs, InspectArgs, ShardArg, SweepArgs};
 use crate::output::TempOutput;
 
 /// Bad input from the user (exit status 2). The message names the argument and the value.
@@ -180,7 +180,13 @@ fn sweep(args: &SweepArgs) -> Result<()> {
     }
     let grid =
         Grid::parse(&args.grid, &platform.home).map_err(|e| input_error(format!("--grid {:?}: {e}", args.grid)))?;
-    let shard = args.shard.unwrap_or_else(Shard::whole);
+    let shard = match args.shard {
+        None => Shard::whole(),
+        Some(ShardArg::Fixed(s)) => s,
+        Some(ShardArg::SlurmArray) => {
+            Shard::from_slurm_array(|v| std::env::var(v).ok()).map_err(|e| input_error(format!("--shard auto: {e}")))?
+        }
+    };
     let ids = shard.range(grid.len());
     let count = ids.end - ids.start;
     if count > args.max_poses {

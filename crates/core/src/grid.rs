@@ -214,6 +214,60 @@ impl Shard {
         let at = |k: u64| ((u128::from(k) * u128::from(total)) / u128::from(self.count)) as u64;
         at(self.index - 1)..at(self.index)
     }
+
+    /// The shard of this task of a Slurm job array, from the variables Slurm gives every
+    /// array task (`var` reads one: `|v| std::env::var(v).ok()`): index
+    /// `(SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP + 1` (the step is
+    /// 1 when unset), count `SLURM_ARRAY_TASK_COUNT`. So `--array=0-15`, `--array=1-16` and
+    /// `--array=1-31:2` each give shards 1/16 … 16/16. An array whose ids are not evenly
+    /// spaced (`--array=1,3,7`), or no array at all, is an error naming the variables.
+    ///
+    /// ```
+    /// # use stewart_vib::Shard;
+    /// let env = [("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "1"),
+    ///            ("SLURM_ARRAY_TASK_STEP", "2"), ("SLURM_ARRAY_TASK_COUNT", "16")];
+    /// let var = |v: &str| env.iter().find(|(k, _)| *k == v).map(|(_, x)| x.to_string());
+    /// assert_eq!(Shard::from_slurm_array(var)?, Shard { index: 4, count: 16 });
+    /// # Ok::<(), stewart_vib::Error>(())
+    /// ```
+    pub fn from_slurm_array(var: impl Fn(&str) -> Option<String>) -> Result<Self> {
+        let read = |name: &str, default: Option<u64>| -> Result<u64> {
+            match (var(name), default) {
+                (Some(v), _) => v
+                    .trim()
+                    .parse::<u64>()
+                    .map_err(|_| Error::invalid(name, format!("{v:?}"), "must be a whole number (as Slurm sets it)")),
+                (None, Some(d)) => Ok(d),
+                (None, None) => Err(Error::invalid(
+                    name,
+                    "unset",
+                    "must be set: a shard from the environment needs a Slurm job array (sbatch --array=...); elsewhere give --shard K/N",
+                )),
+            }
+        };
+        let id = read("SLURM_ARRAY_TASK_ID", None)?;
+        let min = read("SLURM_ARRAY_TASK_MIN", None)?;
+        let step = read("SLURM_ARRAY_TASK_STEP", Some(1))?;
+        let count = read("SLURM_ARRAY_TASK_COUNT", None)?;
+        let ids = format!(
+            "SLURM_ARRAY_TASK_ID={id}, SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_STEP={step}, SLURM_ARRAY_TASK_COUNT={count}"
+        );
+        let uneven = || {
+            Error::invalid(
+                "Slurm job array",
+                &ids,
+                "needs a job array of evenly spaced task ids (e.g. --array=0-15, 1-16 or 1-31:2)",
+            )
+        };
+        if step == 0 || count == 0 || id < min || (id - min) % step != 0 {
+            return Err(uneven());
+        }
+        let index = (id - min) / step + 1;
+        if index > count {
+            return Err(uneven());
+        }
+        Ok(Shard { index, count })
+    }
 }
 
 impl FromStr for Shard {

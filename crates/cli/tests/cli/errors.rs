@@ -84,6 +84,33 @@ fn grid_over_the_size_cap() {
 }
 
 #[test]
+fn shard_auto_outside_a_job_array() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map.parquet");
+    let mut cmd = bin();
+    for v in ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_STEP", "SLURM_ARRAY_TASK_COUNT"] {
+        cmd.env_remove(v);
+    }
+    let a = cmd.args(["--shard", "auto", "--out"]).arg(&out).assert().code(2);
+    let stderr = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    for e in ["Error: --shard auto: SLURM_ARRAY_TASK_ID", "Slurm job array", "--shard K/N"] {
+        assert!(stderr.contains(e), "expected {e:?} in {stderr}");
+    }
+    // ids that are not evenly spaced (--array=1,3,7): no guess
+    let a = bin()
+        .envs([("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_COUNT", "3")])
+        .env_remove("SLURM_ARRAY_TASK_STEP")
+        .args(["--shard", "auto", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(stderr.contains("evenly spaced") && stderr.contains("SLURM_ARRAY_TASK_ID=7"), "{stderr}");
+    assert!(files(dir.path()).is_empty());
+}
+
+#[test]
 fn bad_shards() {
     let dir = tempfile::tempdir().unwrap();
     for s in ["0/4", "5/4", "1/0", "a/b", "3"] {

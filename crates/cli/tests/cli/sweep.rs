@@ -166,6 +166,30 @@ fn shards_concatenate_to_the_whole_sweep() {
     assert_eq!(joined, body);
 }
 
+/// `--shard auto` in the tasks of `sbatch --array=1-5:2` (ids 1, 3, 5) writes what
+/// `--shard 1/3`, `2/3` and `3/3` write.
+#[test]
+fn shard_auto_takes_the_array_tasks_shard() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (k, id) in [(1, "1"), (2, "3"), (3, "5")] {
+        let fixed = std::fs::read(sweep(d, &format!("s{k}.csv"), &["--shard", &format!("{k}/3")])).unwrap();
+        let out = d.join(format!("auto{k}.csv"));
+        bin()
+            .envs([
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_STEP", "2"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ])
+            .args(["--grid", GRID, "--columns", "all", "-q", "--shard", "auto", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        assert_eq!(std::fs::read(&out).unwrap(), fixed, "task {id}");
+    }
+}
+
 #[test]
 fn summary_on_stderr_unless_quiet() {
     let dir = tempfile::tempdir().unwrap();
