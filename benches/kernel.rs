@@ -6,12 +6,13 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::SymmetricEigen;
-use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, extreme_eigenvalues};
+use stewart_vib::internals::extreme_eigenvalues;
+use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform};
 
 const GRID: &str = "x=-0.1:0.1:10,y=-0.1:0.1:10,yaw=-10:10:10";
 
 fn per_pose(c: &mut Criterion) {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse(GRID, &p.home).unwrap();
     let coords: Vec<[f64; 6]> = (0..g.len()).map(|i| g.coordinates(i)).collect();
     let mut group = c.benchmark_group("kernel");
@@ -23,8 +24,8 @@ fn per_pose(c: &mut Criterion) {
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                for (i, c) in coords.iter().enumerate() {
-                    black_box(ev.evaluate(i as u64, *c).unwrap());
+                for i in 0..g.len() {
+                    black_box(ev.evaluate_id(&g, i).unwrap());
                 }
             });
         });

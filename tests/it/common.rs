@@ -40,7 +40,7 @@ pub(crate) fn random_payload(r: &mut StdRng) -> Payload {
 
 /// The default geometry with a random payload and per-leg stiffness/damping.
 pub(crate) fn random_platform(r: &mut StdRng, proportional: bool) -> Platform {
-    let d = Platform::default_platform();
+    let d = Platform::default();
     let k: [f64; 6] = std::array::from_fn(|_| r.random_range(1.0e7..3.0e7));
     let xi = r.random_range(0.001..0.006);
     let delta: [f64; 6] =
@@ -51,7 +51,7 @@ pub(crate) fn random_platform(r: &mut StdRng, proportional: bool) -> Platform {
 
 /// The default platform with its damping scaled (ξ = 0.004 s × `scale`).
 pub(crate) fn default_with_xi_scale(scale: f64) -> Platform {
-    let mut p = Platform::default_platform();
+    let mut p = Platform::default();
     p.legs =
         Legs::new(p.legs.stiffness, p.legs.damping.map(|d| d * scale), p.legs.length_min, p.legs.length_max).unwrap();
     p

@@ -165,7 +165,7 @@ fn a_missing_file_names_its_path() {
 
 #[test]
 fn bad_grids_shards_columns_and_poses_are_errors() {
-    let home = Platform::default_platform().home;
+    let home = Platform::default().home;
     for (spec, needle) in [
         ("x=1:0:0", "count must be >= 1"),
         ("x=a:b:3", "not a number"),
@@ -195,7 +195,7 @@ fn bad_grids_shards_columns_and_poses_are_errors() {
 
 #[test]
 fn grid_values_are_by_index_and_in_c_order() {
-    let home = Platform::default_platform().home;
+    let home = Platform::default().home;
     let g = Grid::parse("x=-0.1:0.1:3,yaw=0:10:2", &home).unwrap();
     assert_eq!(g.len(), 6);
     // yaw fastest; z stays at home 0.6
@@ -210,13 +210,13 @@ fn grid_values_are_by_index_and_in_c_order() {
     // every axis, ids past 2³² (64-bit division there): the index of each axis from the id
     // by counting through the strides, and each value `start + (stop − start)·i/(n − 1)`
     let g = Grid::parse("x=-1:1:7,y=0.25,z=0.5:0.7:1013,roll=-3:3:3,pitch=-2:2:65537,yaw=0:5:11", &home).unwrap();
-    let counts: Vec<u64> = g.axes.iter().map(|a| a.count).collect();
+    let counts: Vec<u64> = g.axes().iter().map(|a| a.count).collect();
     let strides: Vec<u64> = (0..6).map(|i| counts[i + 1..].iter().product()).collect();
     assert!(g.len() > 1 << 32);
     for id in [0, 1, 10, 11, 12, 720_906, (1 << 32) - 1, 1 << 32, (1 << 32) + 12_345, g.len() / 2, g.len() - 1] {
         let want: Vec<f64> = (0..6)
             .map(|i| {
-                let a = &g.axes[i];
+                let a = &g.axes()[i];
                 let k = (id / strides[i]) % counts[i];
                 if a.count == 1 { a.start } else { a.start + (a.stop - a.start) * (k as f64) / ((a.count - 1) as f64) }
             })
@@ -227,7 +227,7 @@ fn grid_values_are_by_index_and_in_c_order() {
     let total = 1001;
     let mut next = 0;
     for k in 1..=7 {
-        let r = Shard { index: k, count: 7 }.range(total);
+        let r = Shard::new(k, 7).unwrap().range(total);
         assert_eq!(r.start, next);
         next = r.end;
     }
@@ -261,7 +261,7 @@ fn shards_from_slurm_array_environments() {
         let mut covered = 0..0;
         for (k, &id) in ids.iter().enumerate() {
             let s = Shard::from_slurm_array(env(id, min, step, count)).unwrap();
-            assert_eq!(s, Shard { index: k as u64 + 1, count }, "task {id} of {ids:?}");
+            assert_eq!(s, Shard::new(k as u64 + 1, count).unwrap(), "task {id} of {ids:?}");
             let r = s.range(total);
             assert_eq!(r.start, covered.end, "task {id}: shards must follow each other");
             covered = 0..r.end;

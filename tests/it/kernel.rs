@@ -2,10 +2,8 @@
 //! eigen-solves), pose by pose.
 
 use rand::RngExt;
-use stewart_vib::{
-    Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, Row, Value, WARM_BLOCK, iteration_stats,
-    parse_columns, reset_iteration_stats,
-};
+use stewart_vib::internals::{WARM_BLOCK, iteration_stats, reset_iteration_stats};
+use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, Pose, Row, Value, parse_columns};
 
 use crate::common::{random_platform, rng};
 
@@ -21,10 +19,9 @@ fn compare(p: &Platform, frame: FrameChoice, spec: &str) -> usize {
     assert_eq!(warm.len() as u64, g.len());
     let mut reachable = 0;
     for id in 0..g.len() {
-        let c = g.coordinates(id);
-        let b = full.evaluate(id, c).unwrap();
+        let b = full.evaluate_id(&g, id).unwrap();
         reachable += usize::from(b.reachable);
-        for (a, how) in [(fast.evaluate(id, c).unwrap(), "cold"), (warm[id as usize].clone(), "warm")] {
+        for (a, how) in [(fast.evaluate_id(&g, id).unwrap(), "cold"), (warm[id as usize].clone(), "warm")] {
             same_values(&a, &b, frame, how);
         }
     }
@@ -40,8 +37,8 @@ fn same_values(a: &Row, b: &Row, frame: FrameChoice, how: &str) {
             (Value::Float64(Some(x)), Value::Float64(Some(y))) => {
                 let tol = match col {
                     // min_eig may cross zero: relative to ‖ξ²K − 4N‖ (~10³ here)
-                    Column::MinEig => 1e-10 * (y.abs() + 1e3),
-                    Column::Margin => 1e-10 * (y.abs() + 4.0),
+                    Column::MIN_EIG => 1e-10 * (y.abs() + 1e3),
+                    Column::MARGIN => 1e-10 * (y.abs() + 4.0),
                     _ => 1e-10 * y.abs().max(1e-12),
                 };
                 assert!(
@@ -58,7 +55,7 @@ fn same_values(a: &Row, b: &Row, frame: FrameChoice, how: &str) {
 
 #[test]
 fn fast_kernel_equals_the_full_analysis_in_every_frame() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     for frame in [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform] {
         let n = compare(&p, frame, "x=-0.25:0.25:7,y=-0.25:0.25:7,z=0.5:0.75:3,roll=-10:10:3,yaw=-30:30:3");
         assert!(n > 100, "{n} reachable poses compared");
@@ -74,7 +71,7 @@ fn fast_kernel_equals_the_full_analysis_in_every_frame() {
 
 #[test]
 fn the_fast_kernel_is_used_only_where_it_can_serve() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     assert!(Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("legs").unwrap()).is_fast());
     assert!(!Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
     let mut r = rng(61);
@@ -93,7 +90,7 @@ fn rows(ev: &Evaluator, g: &Grid, ids: std::ops::Range<u64>) -> Vec<Row> {
 
 #[test]
 fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse(SPLIT_GRID, &p.home).unwrap();
     let n = g.len();
     let mut r = rng(62);
@@ -129,11 +126,11 @@ fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
 
 #[test]
 fn evaluate_ids_warm_starts_and_every_iteration_settles() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:5,yaw=-10:10:40", &p.home).unwrap();
     let ev = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
     reset_iteration_stats();
-    let cold: Vec<Row> = (0..g.len()).map(|id| ev.evaluate(id, g.coordinates(id)).unwrap()).collect();
+    let cold: Vec<Row> = (0..g.len()).map(|id| ev.evaluate_id(&g, id).unwrap()).collect();
     let cold_stats = iteration_stats();
     reset_iteration_stats();
     let warm = rows(&ev, &g, 0..g.len());
@@ -146,7 +143,7 @@ fn evaluate_ids_warm_starts_and_every_iteration_settles() {
         assert_eq!(cold_stats.unsettled + warm_stats.unsettled, 0, "{cold_stats:?} {warm_stats:?}");
         assert_eq!(cold_stats.warm_accepted + cold_stats.warm_rejected, 0, "{cold_stats:?}");
         assert_eq!(cold_stats.eigenvalues, warm_stats.eigenvalues);
-        let per = |s: stewart_vib::IterationStats| s.evaluations as f64 / s.eigenvalues as f64;
+        let per = |s: stewart_vib::internals::IterationStats| s.evaluations as f64 / s.eigenvalues as f64;
         assert!(per(warm_stats) < 0.7 * per(cold_stats), "warm {warm_stats:?} vs cold {cold_stats:?}");
         assert!(warm_stats.warm_accepted > 10 * warm_stats.warm_rejected, "{warm_stats:?}");
     }
@@ -154,13 +151,13 @@ fn evaluate_ids_warm_starts_and_every_iteration_settles() {
 
 #[test]
 fn evaluate_ids_errors_and_the_full_analysis_path() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse("x=-0.3:0.3:5,yaw=-10:10:5", &p.home).unwrap();
     let n = g.len();
     // the full-analysis path (mode columns): per pose, the same rows as `evaluate`
     let modes = Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap());
     let got = rows(&modes, &g, 3..n);
-    let want: Vec<Row> = (3..n).map(|id| modes.evaluate(id, g.coordinates(id)).unwrap()).collect();
+    let want: Vec<Row> = (3..n).map(|id| modes.evaluate_id(&g, id).unwrap()).collect();
     assert!(got == want);
     assert!(
         got.iter().any(|r| !r.reachable) && got.iter().any(|r| r.values.as_ref().is_some_and(|v| v.modes.is_some()))
@@ -177,14 +174,14 @@ fn evaluate_ids_errors_and_the_full_analysis_path() {
     }
 }
 
-/// `evaluate_poses` (lanes of arbitrary poses, cold) gives `evaluate`'s rows bit for bit,
+/// `evaluate_table` (lanes of arbitrary poses, cold) gives `evaluate`'s rows bit for bit,
 /// for the fast kernel in three frames and for the full analysis, with unreachable poses
 /// among them and any count (partial last lanes); a non-finite coordinate is an error
 /// naming the first such pose, and `out` is left as it was.
 #[test]
-fn evaluate_poses_equals_evaluate_pose_by_pose() {
+fn evaluate_table_equals_evaluate_pose_by_pose() {
     let mut r = rng(21);
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let coords: Vec<[f64; 6]> = (0..203)
         .map(|_| {
             let w = if r.random_bool(0.2) { 0.4 } else { 0.05 };
@@ -203,33 +200,36 @@ fn evaluate_poses_equals_evaluate_pose_by_pose() {
         .into_iter()
         .chain([Evaluator::new(p.clone(), FrameChoice::Com)]);
     for ev in evaluators {
+        // one pose on its own; its pose columns as the table gives them
+        let one =
+            |id: u64, c: &[f64; 6]| Row { coordinates: *c, ..ev.evaluate(id, &Pose::from_coordinates(c)).unwrap() };
         for n in [0, 1, 3, 4, 5, 203] {
-            let mut got = vec![ev.evaluate(99, coords[0]).unwrap()];
-            ev.evaluate_poses(7, &coords[..n], &mut got).unwrap();
-            let want: Vec<Row> = coords[..n].iter().zip(7..).map(|(c, id)| ev.evaluate(id, *c).unwrap()).collect();
+            let mut got = vec![one(99, &coords[0])];
+            ev.evaluate_table(7, &coords[..n], &mut got).unwrap();
+            let want: Vec<Row> = coords[..n].iter().zip(7..).map(|(c, id)| one(id, c)).collect();
             assert!(got[1..] == want[..], "{} poses, fast {}, {}", n, ev.is_fast(), ev.frame().name());
         }
         let mut all = Vec::new();
-        ev.evaluate_poses(0, &coords, &mut all).unwrap();
+        ev.evaluate_table(0, &coords, &mut all).unwrap();
         assert!(all.iter().any(|r| !r.reachable) && all.iter().any(|r| r.values.is_some()));
         let mut bad = coords[..9].to_vec();
         bad[6][4] = f64::NAN;
         bad[8][0] = f64::INFINITY;
         let mut out = all.clone();
-        let err = ev.evaluate_poses(100, &bad, &mut out).unwrap_err().to_string();
+        let err = ev.evaluate_table(100, &bad, &mut out).unwrap_err().to_string();
         assert!(err.contains("pose 106") && err.contains("pitch"), "{err}");
         assert!(out == all);
     }
 }
 
-/// The sweep's rows (`evaluate_ids`, `evaluate_poses`) are the same bits whether the lanes
+/// The sweep's rows (`evaluate_ids`, `evaluate_table`) are the same bits whether the lanes
 /// run on this CPU's SIMD instruction set or on the scalar instance (one lane), in three
 /// frames, over a grid with unreachable poses and line wraps inside the warm-start blocks,
 /// for random splits of the ids.
 #[test]
 fn rows_are_the_same_bits_on_every_instruction_set() {
     let mut r = rng(22);
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse("x=-0.35:0.35:9,y=-0.2:0.2:5,yaw=-30:30:37", &p.home).unwrap();
     for frame in [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform] {
         let simd = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
@@ -244,8 +244,8 @@ fn rows_are_the_same_bits_on_every_instruction_set() {
         }
         let coords: Vec<[f64; 6]> = (0..g.len()).map(|id| g.coordinates(id)).collect();
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        simd.evaluate_poses(0, &coords, &mut a).unwrap();
-        scalar.evaluate_poses(0, &coords, &mut b).unwrap();
+        simd.evaluate_table(0, &coords, &mut a).unwrap();
+        scalar.evaluate_table(0, &coords, &mut b).unwrap();
         assert!(a == b, "{}", frame.name());
     }
 }

@@ -11,7 +11,7 @@ use crate::common::{assert_close, default_with_xi_scale, random_platform, random
 fn default_platform_at_home_matches_the_design_numbers() {
     // the default platform (README, *The platform file*) at its home pose, to the digits given (fixed
     // regression values): legs 0.6857 m, f_min = 83.12 Hz, ζ_min = 1.0446, margin = 0.364
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
     for l in a.legs.lengths {
         assert!((l - 0.6857).abs() < 5e-5, "leg {l}");

@@ -92,7 +92,7 @@ fn eigenstiffness_test_agrees_with_cholesky() {
 
 /// The default geometry with non-proportional damping `δᵢ = δ·(1 + 0.4 sin 3i)·scale`.
 fn non_proportional(scale: f64) -> Platform {
-    let mut p = Platform::default_platform();
+    let mut p = Platform::default();
     let d = std::array::from_fn(|i| 8.0e4 * scale * (1.0 + 0.4 * (3.0 * i as f64).sin()));
     p.legs = Legs::new(p.legs.stiffness, d, p.legs.length_min, p.legs.length_max).unwrap();
     p

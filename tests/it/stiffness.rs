@@ -21,7 +21,7 @@ fn displaced_lengths(p: &Platform, pose: &Pose, s: &Vector6<f64>) -> [f64; 6] {
 #[test]
 fn leg_rates_are_w_transpose_s() {
     let mut r = rng(1);
-    let p = Platform::default_platform();
+    let p = Platform::default();
     for _ in 0..20 {
         let pose = random_pose(&mut r);
         let legs = p.legs_at(&pose);
@@ -69,7 +69,7 @@ fn stiffness_is_the_hessian_of_the_spring_energy() {
 #[test]
 fn stiffness_blocks_match_the_papers_partitioned_form() {
     // Ξ = k Σ Aᵢ Xᵢ Bᵢᵀ, Γ = k Σ Aᵢ Xᵢ, Υ = k Σ Xᵢ (paper §3), A, B = [a]×, [b]×
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let pose = Pose::from_xyz_rpy(0.03, -0.02, 0.62, 0.05, -0.03, 0.1);
     let k = p.analyze(&pose, FrameChoice::Base).unwrap().stiffness;
     let legs = p.legs_at(&pose);

@@ -26,7 +26,7 @@ fn per_leg(v: &PerLeg) -> String {
 /// The annotated file. `name` goes into the `name` field.
 pub(crate) fn platform_file(symmetric: bool, name: &str) -> String {
     let file = Platform::default_file();
-    let platform = Platform::default_platform();
+    let platform = Platform::default();
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -152,7 +152,7 @@ mod tests {
 
     #[test]
     fn both_forms_parse_back_to_the_default_platform() {
-        let d = Platform::default_platform();
+        let d = Platform::default();
         for symmetric in [false, true] {
             let text = platform_file(symmetric, "default-6-6");
             let p = Platform::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));

@@ -258,7 +258,7 @@ mod tests {
 
     #[test]
     fn pose_spec_takes_single_values_and_home_for_the_rest() {
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let c = parse_pose("x=0.05,yaw=10", &p).unwrap();
         assert_eq!(c, [0.05, 0.0, 0.6, 0.0, 0.0, 10.0]);
         assert_eq!(parse_pose("", &p).unwrap(), [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]);
@@ -269,7 +269,7 @@ mod tests {
 
     #[test]
     fn report_and_json_of_home() {
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let c = parse_pose("", &p).unwrap();
         let a = analyze(&p, &c, FrameChoice::Com).unwrap();
         let text = report(&p, &c, FrameChoice::Com, &a).unwrap();

@@ -96,7 +96,7 @@ fn run(cli: Cli) -> Result<()> {
 /// The platform of `--platform`, or the embedded default.
 fn load_platform(path: Option<&Path>) -> Result<Platform> {
     match path {
-        None => Ok(Platform::default_platform()),
+        None => Ok(Platform::default()),
         Some(p) => Platform::from_path(p).map_err(|e| match e {
             stewart_vib::Error::Io { .. } => input_error(format!("--platform {:?}: {e}", p.display().to_string())),
             e => input_error(format!("--platform {:?}: invalid platform file: {e}", p.display().to_string())),

@@ -307,7 +307,7 @@ mod tests {
     }
 
     fn setup() -> (Evaluator, Grid, rayon::ThreadPool) {
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let grid = Grid::parse("x=-0.1:0.1:3,y=-0.1:0.1:3,yaw=-10:10:5", &p.home).unwrap();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         (Evaluator::new(p, FrameChoice::Com), grid, pool)
@@ -331,7 +331,7 @@ mod tests {
     /// summary is the one of a single pass.
     #[test]
     fn many_windows_arrive_in_order_on_one_and_two_threads() {
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let grid = Grid::parse("x=-0.3:0.3:31,y=-0.3:0.3:31,yaw=-20:20:200", &p.home).unwrap();
         let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
         let ids = 77..grid.len() - 5;
@@ -366,7 +366,7 @@ mod tests {
 
     #[test]
     fn an_encoding_error_stops_the_sweep_unfinished() {
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let grid = Grid::parse("x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:2000", &p.home).unwrap();
         let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
         for threads in [1, 2] {
@@ -417,7 +417,7 @@ mod tests {
         assert_eq!(summary, s);
         // the fast kernel, warm-started: windows and pieces (1024 ids) change nothing
         let layout = Layout::Csv(DEFAULT_COLUMNS.to_vec());
-        let p = Platform::default_platform();
+        let p = Platform::default();
         let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
         assert!(fast.is_fast());
         let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", &p.home).unwrap();

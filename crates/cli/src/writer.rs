@@ -600,7 +600,7 @@ mod tests {
     use super::*;
 
     fn rows() -> Vec<Row> {
-        let e = stewart_vib::Evaluator::new(stewart_vib::Platform::default_platform(), stewart_vib::FrameChoice::Com);
+        let e = stewart_vib::Evaluator::new(stewart_vib::Platform::default(), stewart_vib::FrameChoice::Com);
         // home (reachable) and far away (unreachable)
         vec![
             e.evaluate(0, [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]).unwrap(),
@@ -647,7 +647,7 @@ mod tests {
 
     /// Rows of every kind: reachable and not, modes included.
     fn many_rows() -> Vec<Row> {
-        let p = stewart_vib::Platform::default_platform();
+        let p = stewart_vib::Platform::default();
         let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.3:0.3:5,yaw=-40:40:3", &p.home).unwrap();
         let e = stewart_vib::Evaluator::new(p, stewart_vib::FrameChoice::Com);
         (0..grid.len()).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect()

@@ -2,7 +2,7 @@
 use stewart_vib::{FrameChoice, Platform};
 
 fn main() -> Result<(), stewart_vib::Error> {
-    let platform = Platform::default_platform();
+    let platform = Platform::default();
     let a = platform.analyze(&platform.home, FrameChoice::Com)?;
     println!("leg lengths (m): {:?}", a.legs.lengths);
     println!("frequencies (Hz): {:?}", a.modes.frequencies_hz());

@@ -2,18 +2,19 @@
 //! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full]`:
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
 //! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate`, `poses` the
-//! same poses cold but in lanes through `Evaluator::evaluate_poses` (what Python's
+//! same poses cold but in lanes through `Evaluator::evaluate_table` (what Python's
 //! `evaluate` runs), `full` the full analysis. Prints the poses per second, and in builds with debug assertions the
 //! extreme-eigenvalue iteration counts.
 use std::time::Instant;
 
-use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, WARM_BLOCK, iteration_stats};
+use stewart_vib::internals::{WARM_BLOCK, iteration_stats};
+use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform};
 
 fn main() -> Result<(), stewart_vib::Error> {
     let mut args = std::env::args().skip(1);
     let spec = args.next().unwrap_or_else(|| "x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:25".into());
     let mode = args.next().unwrap_or_else(|| "fast".into());
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let g = Grid::parse(&spec, &p.home)?;
     let ev = match mode.as_str() {
         "fast" | "cold" | "poses" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
@@ -31,7 +32,7 @@ fn main() -> Result<(), stewart_vib::Error> {
     let t = Instant::now();
     if mode == "cold" {
         for id in 0..g.len() {
-            add(&ev.evaluate(id, g.coordinates(id))?);
+            add(&ev.evaluate_id(&g, id)?);
         }
     } else if mode == "poses" {
         let mut rows = Vec::new();
@@ -40,7 +41,7 @@ fn main() -> Result<(), stewart_vib::Error> {
             let hi = g.len().min(lo + 1024);
             let coordinates: Vec<[f64; 6]> = (lo..hi).map(|id| g.coordinates(id)).collect();
             rows.clear();
-            ev.evaluate_poses(lo, &coordinates, &mut rows)?;
+            ev.evaluate_table(lo, &coordinates, &mut rows)?;
             rows.iter().for_each(&mut add);
             lo = hi;
         }

@@ -10,6 +10,9 @@
 
 use std::str::FromStr;
 
+use crate::platform::Payload;
+use crate::pose::Pose;
+
 use crate::error::{Error, Result};
 use crate::math::{Mat6, Rot3, Screw, Vec3, Wrench};
 use crate::screw::skew;
@@ -102,6 +105,18 @@ impl FromStr for FrameChoice {
             "platform" => Ok(FrameChoice::Platform),
             "com" => Ok(FrameChoice::Com),
             _ => Err(Error::invalid("frame", format!("{s:?}"), "must be one of base, platform, com")),
+        }
+    }
+}
+
+impl FrameChoice {
+    /// The concrete frame at a pose.
+    pub fn resolve(&self, pose: &Pose, payload: &Payload) -> Frame {
+        match self {
+            FrameChoice::Base => Frame::base(),
+            FrameChoice::Platform => Frame::new(pose.rotation, pose.position),
+            FrameChoice::Com => payload.com_frame(pose),
+            FrameChoice::Custom(f) => *f,
         }
     }
 }

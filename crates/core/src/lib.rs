@@ -7,12 +7,17 @@
 //! Patterson–Lipkin eigenstiffnesses.
 //!
 //! Conventions: screws (twists) are `(ω; v)`, angular part first, `v` the velocity of the
-//! point at the frame's origin; wrenches are `(M; F)`. SI units (m, kg, s, N, rad).
+//! point at the frame's origin; wrenches are `(M; F)`. SI units (m, kg, s, N, rad); degrees
+//! only in a grid's text and in a map's pose columns ([`Pose::from_coordinates`]).
 //! Orientation `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. Eigenvalues are sorted ascending.
+//!
+//! The crate's folders say what the code is: `platform` (the model's inputs, validated),
+//! `analysis` (the reference model, per pose), `sweep` (what a map is: grid, columns,
+//! evaluator, metadata, summary), `fast` (the SIMD kernel behind the evaluator, private).
 //!
 //! ```
 //! use stewart_vib::{FrameChoice, Platform};
-//! let platform = Platform::default_platform();
+//! let platform = Platform::default();
 //! let a = platform.analyze(&platform.home, FrameChoice::Com).unwrap();
 //! let f_min = a.modes.frequencies_hz()[0];
 //! assert!((f_min - 83.12).abs() < 0.01);
@@ -22,53 +27,48 @@
 pub extern crate nalgebra;
 
 mod analysis;
-mod config;
-mod eigenstiffness;
 mod error;
-mod evaluate;
-mod extreme;
+mod fast;
 mod frame;
-mod grid;
-mod inertia;
-mod kernel;
-mod lanes;
-mod legs;
-mod linalg;
 mod math;
-mod modes;
-mod overdamping;
 mod platform;
 mod pose;
 mod screw;
+mod sweep;
 
-pub use analysis::{Analysis, SINGULAR_CONDITION, condition_number};
-pub use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
-pub use eigenstiffness::{Eigenstiffnesses, eigenstiffnesses};
-pub use error::{Error, Result};
-pub use evaluate::{
-    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, ModeValues, Row, RowValues, Value, WARM_BLOCK, parse_columns,
-    row_values, warm_pieces,
-};
-pub use extreme::{
-    IterationStats, extreme_eigenvalues, iteration_stats, kernel_extremes, kernel_extremes_warm, min_eigenvalue,
-    reset_iteration_stats,
-};
-pub use frame::{Frame, FrameChoice};
-pub use grid::{AXES, Axis, Grid, Shard, pose_from_coordinates};
-pub use kernel::DefaultValues;
-pub use legs::{LegState, MIN_LEG_LENGTH};
-pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
-pub use modes::{
+pub use analysis::eigenstiffness::{Eigenstiffnesses, eigenstiffnesses};
+pub use analysis::modes::{
     DampedModes, GeneralSolution, HarmonicModes, damped_general, damped_proportional, first_order_matrix,
     harmonic_modes, proportional_pair,
 };
-pub use overdamping::{
+pub use analysis::overdamping::{
     Overdamping, duffin_certificate, leg_wise_terms, overdamping_general, overdamping_matrix, overdamping_proportional,
-    xi_required,
+    xi_req,
 };
-pub use platform::{Legs, Payload, Platform, Symmetric};
-pub use pose::Pose;
+pub use analysis::{Analysis, Matrices, SINGULAR_CONDITION, condition_number};
+pub use error::{Error, Result};
+pub use frame::{Frame, FrameChoice};
+pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
+pub use platform::config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
+pub use platform::{LegState, Legs, MIN_LEG_LENGTH, Payload, Platform};
+pub use pose::{AXES, Pose};
 pub use screw::{ScrewAxis, reciprocal_product, screw_axis, skew};
+pub use sweep::{
+    Axis, COLUMNS, Column, ColumnDef, ColumnType, DEFAULT_COLUMNS, Evaluator, Extreme, Grid, Group, METADATA_PREFIX,
+    ModeValues, PIECE_POSES, Read, Row, RowValues, Shard, Source, Summary, Value, Verdict, WINDOW_POSES, fmt_pose,
+    markdown_table, metadata, parse_columns, pieces,
+};
+
+/// The fast kernel's parts, for the project's own tests, benches and profiling examples:
+/// not a stable API. Enabled by the `internals` feature.
+#[cfg(feature = "internals")]
+pub mod internals {
+    pub use crate::fast::driver::WARM_BLOCK;
+    pub use crate::fast::extreme::{
+        IterationStats, extreme_eigenvalues, iteration_stats, kernel_extremes, kernel_extremes_warm, min_eigenvalue,
+        reset_iteration_stats,
+    };
+}
 
 /// The README's Rust example, compiled and run as a doctest.
 #[cfg(doctest)]

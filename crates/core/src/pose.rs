@@ -3,6 +3,11 @@
 use crate::error::{Error, Result, finite};
 use crate::math::{Rot3, Vec3};
 
+/// The six coordinates of a pose, in the order of [`Pose::to_array`] and of a grid's
+/// pose ids: `x, y, z` (m), `roll, pitch, yaw` (rad in a [`Pose`], degrees in a grid and in
+/// the pose columns of a map).
+pub const AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
 /// Position `p` of the platform frame's origin in the base frame (m) and orientation
 /// `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (rad). A point `bᴾ` given in the platform frame sits
 /// at `p + R bᴾ` in the base frame.
@@ -28,11 +33,23 @@ impl Pose {
 
     /// From `[x, y, z, roll, pitch, yaw]` (m, rad); error on a non-finite entry.
     pub fn try_from_array(a: [f64; 6]) -> Result<Self> {
-        const NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
-        for (n, v) in NAMES.iter().zip(a) {
+        for (n, v) in AXES.iter().zip(a) {
             finite(&format!("pose {n}"), v)?;
         }
         Ok(Self::from_xyz_rpy(a[0], a[1], a[2], a[3], a[4], a[5]))
+    }
+
+    /// From the pose columns of a map (and the grid's axes): `[x, y, z]` in m,
+    /// `[roll, pitch, yaw]` in degrees — the one place degrees enter.
+    pub fn from_coordinates(c: &[f64; 6]) -> Self {
+        Self::from_xyz_rpy(c[0], c[1], c[2], c[3].to_radians(), c[4].to_radians(), c[5].to_radians())
+    }
+
+    /// The pose columns of a map: `[x, y, z]` in m, `[roll, pitch, yaw]` in degrees (as
+    /// [`Pose::to_array`], the angles converted).
+    pub fn coordinates(&self) -> [f64; 6] {
+        let a = self.to_array();
+        [a[0], a[1], a[2], a[3].to_degrees(), a[4].to_degrees(), a[5].to_degrees()]
     }
 
     /// `[x, y, z, roll, pitch, yaw]` (m, rad). Roll/pitch/yaw are nalgebra's `euler_angles`

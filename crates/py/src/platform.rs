@@ -272,7 +272,7 @@ impl PyPlatform {
     /// 50 kg, legs k = 2e7 N/m, δ = 8e4 N s/m, stroke 0.55–0.85 m, home (0, 0, 0.6) m.
     #[staticmethod]
     fn default() -> Self {
-        PyPlatform { inner: Platform::default_platform() }
+        PyPlatform { inner: Platform::default() }
     }
 
     /// Read a platform file (TOML, or JSON if the extension is `.json`).

@@ -12,7 +12,7 @@ fn init(args: &[&str]) -> String {
 
 #[test]
 fn init_parses_back_to_the_default_platform() {
-    let d = Platform::default_platform();
+    let d = Platform::default();
     for args in [&[][..], &["--symmetric"][..]] {
         let text = init(args);
         assert_eq!(Platform::from_toml_str(&text).unwrap(), d, "init {args:?}");

@@ -71,7 +71,7 @@ fn check(platform: &Platform, platform_arg: &[&str], pose: &str, c: [f64; 6], fr
 
 #[test]
 fn json_equals_the_core_library() {
-    let p = Platform::default_platform();
+    let p = Platform::default();
     let pose = "x=0.05,y=0,z=0.62,roll=5,pitch=-3,yaw=10";
     for frame in ["com", "base", "platform"] {
         check(&p, &[], pose, [0.05, 0.0, 0.62, 5.0, -3.0, 10.0], frame);

@@ -4,10 +4,10 @@
 //! General case: Duffin's condition `(zᵀDz)² > 4(zᵀNz)(zᵀKz)` for all `z ≠ 0`, certified by
 //! all 12 eigenvalues real and `Q(σ) = σ²N + σD + K ≺ 0` at a σ between the 6th and 7th.
 
+use crate::analysis::linalg::sym_min_eig;
+use crate::analysis::modes::{DampedModes, HarmonicModes};
 use crate::error::Result;
-use crate::linalg::sym_min_eig;
 use crate::math::{Mat6, symmetrize};
-use crate::modes::{DampedModes, HarmonicModes};
 
 /// The over-damping verdict at one pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,7 +23,7 @@ pub struct Overdamping {
     pub overdamped: bool,
     /// `2/μ_min`, s: the smallest `ξ = δ/k` (equal for every leg) that makes this pose
     /// over-damped; `None` at a singular pose.
-    pub xi_required_s: Option<f64>,
+    pub xi_req_s: Option<f64>,
 }
 
 /// `ξ²K − 4N`.
@@ -46,12 +46,12 @@ pub fn overdamping_proportional(
         min_eig: Some(min_eig),
         margin: Some(margin),
         overdamped: margin > 0.0,
-        xi_required_s: xi_required(mu, singular),
+        xi_req_s: xi_req(mu, singular),
     })
 }
 
 /// `2/μ_min`, `None` at a singular pose.
-pub fn xi_required(mu_min: f64, singular: bool) -> Option<f64> {
+pub fn xi_req(mu_min: f64, singular: bool) -> Option<f64> {
     (!singular && mu_min > 0.0).then(|| 2.0 / mu_min)
 }
 
@@ -83,7 +83,7 @@ pub fn overdamping_general(
         min_eig: None,
         margin: None,
         overdamped: duffin_certificate(k, d, n, damped),
-        xi_required_s: xi_required(modes.mu_min(), singular),
+        xi_req_s: xi_req(modes.mu_min(), singular),
     }
 }
 

@@ -1,16 +1,20 @@
-//! One pose in full: legs, `K`, `D`, `N` in a frame, harmonic screws, damped eigenvalues,
-//! over-damping, singularity.
+//! The reference model, per pose: legs, `K`, `D`, `N` in a frame, harmonic screws, damped
+//! eigenvalues, over-damping, singularity. The sweep's fast kernel is checked against it.
+
+pub(crate) mod eigenstiffness;
+pub(crate) mod linalg;
+pub(crate) mod modes;
+pub(crate) mod overdamping;
 
 use nalgebra::SVD;
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, FrameChoice};
-use crate::legs::LegState;
 use crate::math::Mat6;
-use crate::modes::{DampedModes, HarmonicModes, damped_general, damped_proportional, harmonic_modes};
-use crate::overdamping::{Overdamping, overdamping_general, overdamping_proportional};
-use crate::platform::Platform;
+use crate::platform::{LegState, Platform};
 use crate::pose::Pose;
+use modes::{DampedModes, HarmonicModes, damped_general, damped_proportional, harmonic_modes};
+use overdamping::{Overdamping, overdamping_general, overdamping_proportional};
 
 /// A pose is flagged singular when `μ_max/μ_min` exceeds this: the condition number of
 /// the leg wrenches weighted by stiffness and mass, `N^{-1/2} W diag(√k)`, whose squared
@@ -68,18 +72,40 @@ pub fn condition_number(w: &Mat6) -> Result<f64> {
     Ok(if lo > 0.0 { hi / lo } else { f64::INFINITY })
 }
 
+/// The model's matrices at one pose, in one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matrices {
+    /// The frame they are in.
+    pub frame: Frame,
+    /// Legs (base frame).
+    pub legs: LegState,
+    /// Unit leg wrenches (columns) in `frame`.
+    pub wrenches: Mat6,
+    /// Stiffness `K = Σ kᵢ wᵢ wᵢᵀ` in `frame`.
+    pub stiffness: Mat6,
+    /// Damping `D = Σ δᵢ wᵢ wᵢᵀ` in `frame`.
+    pub damping: Mat6,
+    /// Inertia `N` in `frame`.
+    pub inertia: Mat6,
+}
+
 impl Platform {
-    /// Analyse one pose. Matrices, screws and `min_eig` are in `frame`; everything else is
-    /// frame-invariant. Unreachable poses are analysed too (`reachable = false`).
-    pub fn analyze(&self, pose: &Pose, frame: FrameChoice) -> Result<Analysis> {
+    /// `K`, `D`, `N` and the leg wrenches at `pose`, in `frame`.
+    pub fn matrices(&self, pose: &Pose, frame: FrameChoice) -> Result<Matrices> {
         pose.validate()?;
         let legs = self.legs_at(pose);
         let f = frame.resolve(pose, &self.payload);
-        let x = f.twist_to_base();
-        let wrenches = x.transpose() * legs.wrenches;
-        let stiffness = f.matrix_from_base_frame(&self.stiffness_base(&legs));
-        let damping = f.matrix_from_base_frame(&self.damping_base(&legs));
+        let wrenches = f.twist_to_base().transpose() * legs.wrenches;
+        let stiffness = f.matrix_from_base_frame(&legs.weighted_gram(&self.legs.stiffness));
+        let damping = f.matrix_from_base_frame(&legs.weighted_gram(&self.legs.damping));
         let inertia = f.matrix_from_base_frame(&self.payload.inertia_base(pose));
+        Ok(Matrices { frame: f, legs, wrenches, stiffness, damping, inertia })
+    }
+
+    /// Analyse one pose. Matrices, screws and `min_eig` are in `frame`; everything else is
+    /// frame-invariant. Unreachable poses are analysed too (`reachable = false`).
+    pub fn analyze(&self, pose: &Pose, frame: FrameChoice) -> Result<Analysis> {
+        let Matrices { frame: f, legs, wrenches, stiffness, damping, inertia } = self.matrices(pose, frame)?;
         let condition_number = condition_number(&legs.wrenches)?;
         let modes = harmonic_modes(&stiffness, &inertia)?;
         let singular = is_singular(modes.mu_squared[0], modes.mu_squared[5]);

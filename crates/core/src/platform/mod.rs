@@ -1,178 +1,18 @@
-//! The platform model: joints, payload, legs, home pose — validated on construction.
+//! The model's inputs, validated on construction: the platform (joints, home pose) in this
+//! file, the payload and the legs in theirs, the platform file's shape in `config`.
 
 use std::path::Path;
 
-use nalgebra::SymmetricEigen;
+pub(crate) mod config;
+pub(crate) mod legs;
+pub(crate) mod payload;
 
-use crate::config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
 use crate::error::{Error, Result, finite};
-use crate::math::{Mat3, Rot3, Vec3};
+use crate::math::{Mat3, Vec3};
 use crate::pose::Pose;
-
-/// The moving platform with what it carries.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Payload {
-    /// kg, > 0.
-    pub mass: f64,
-    /// Centre of mass in the platform frame, m.
-    pub com: Vec3,
-    /// Inertia about the centre of mass in platform axes, kg m²: symmetric, positive
-    /// definite, principal moments obeying the triangle inequality.
-    pub inertia: Mat3,
-    principal_moments: Vec3,
-    principal_axes: Rot3,
-}
-
-impl Payload {
-    /// A validated payload.
-    pub fn new(mass: f64, com: Vec3, inertia: Mat3) -> Result<Self> {
-        finite("payload.mass", mass)?;
-        if mass <= 0.0 {
-            return Err(Error::invalid("payload.mass", mass, "must be > 0 kg"));
-        }
-        for (i, c) in com.iter().enumerate() {
-            finite(&format!("payload.com[{i}]"), *c)?;
-        }
-        for (k, v) in inertia.iter().enumerate() {
-            finite(&format!("payload.inertia[{}][{}]", k % 3, k / 3), *v)?;
-        }
-        let scale = inertia.abs().max().max(f64::MIN_POSITIVE);
-        if (inertia - inertia.transpose()).abs().max() > 1e-9 * scale {
-            return Err(Error::invalid("payload.inertia", fmt_mat3(&inertia), "must be symmetric"));
-        }
-        let sym = (inertia + inertia.transpose()) * 0.5;
-        let eig = SymmetricEigen::try_new(sym, 1e-15, 1000)
-            .ok_or_else(|| Error::Numerical("eigen-decomposition of payload.inertia did not converge".into()))?;
-        let mut idx = [0usize, 1, 2];
-        idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-        let moments = Vec3::new(eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]);
-        if moments[0] <= 0.0 {
-            return Err(Error::invalid(
-                "payload.inertia",
-                fmt_mat3(&inertia),
-                format!("must be positive definite (least principal moment {:e} kg m²)", moments[0]),
-            ));
-        }
-        if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9) {
-            return Err(Error::invalid(
-                "payload.inertia",
-                fmt_mat3(&inertia),
-                format!(
-                    "is not physically realisable: principal moments {:e}, {:e}, {:e} break the triangle inequality I1 + I2 >= I3",
-                    moments[0], moments[1], moments[2]
-                ),
-            ));
-        }
-        let mut axes = Mat3::from_columns(&[
-            eig.eigenvectors.column(idx[0]).into_owned(),
-            eig.eigenvectors.column(idx[1]).into_owned(),
-            eig.eigenvectors.column(idx[2]).into_owned(),
-        ]);
-        // deterministic signs (largest-|·| component positive) then a right-handed triad
-        for j in 0..3 {
-            let c = axes.column(j);
-            let imax = c.iamax();
-            if c[imax] < 0.0 {
-                axes.column_mut(j).neg_mut();
-            }
-        }
-        if axes.determinant() < 0.0 {
-            axes.column_mut(2).neg_mut();
-        }
-        let principal_axes = Rot3::from_matrix_unchecked(axes);
-        Ok(Payload { mass, com, inertia: sym, principal_moments: moments, principal_axes })
-    }
-
-    /// Principal moments about the centre of mass, ascending, kg m².
-    pub fn principal_moments(&self) -> Vec3 {
-        self.principal_moments
-    }
-
-    /// Principal axes (columns) in platform axes, in the order of
-    /// [`principal_moments`](Self::principal_moments), right-handed.
-    pub fn principal_axes(&self) -> Rot3 {
-        self.principal_axes
-    }
-}
-
-/// Leg stiffness, damping and stroke.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Legs {
-    /// Axial stiffness `kᵢ` of each leg, N/m, > 0.
-    pub stiffness: [f64; 6],
-    /// Viscous damping `δᵢ` of each leg, N s/m, ≥ 0.
-    pub damping: [f64; 6],
-    /// Shortest allowed leg length, m.
-    pub length_min: Option<f64>,
-    /// Longest allowed leg length, m.
-    pub length_max: Option<f64>,
-}
-
-impl Legs {
-    /// Validated legs.
-    pub fn new(
-        stiffness: [f64; 6],
-        damping: [f64; 6],
-        length_min: Option<f64>,
-        length_max: Option<f64>,
-    ) -> Result<Self> {
-        for (i, &k) in stiffness.iter().enumerate() {
-            let f = format!("legs.stiffness[{i}]");
-            finite(&f, k)?;
-            if k <= 0.0 {
-                return Err(Error::invalid(f, k, "must be > 0 N/m"));
-            }
-        }
-        for (i, &d) in damping.iter().enumerate() {
-            let f = format!("legs.damping[{i}]");
-            finite(&f, d)?;
-            if d < 0.0 {
-                return Err(Error::invalid(f, d, "must be >= 0 N s/m"));
-            }
-        }
-        if let Some(l) = length_min {
-            finite("legs.length_min", l)?;
-            if l < 0.0 {
-                return Err(Error::invalid("legs.length_min", l, "must be >= 0 m"));
-            }
-        }
-        if let Some(l) = length_max {
-            finite("legs.length_max", l)?;
-            if l <= 0.0 {
-                return Err(Error::invalid("legs.length_max", l, "must be > 0 m"));
-            }
-        }
-        if let (Some(a), Some(b)) = (length_min, length_max)
-            && a >= b
-        {
-            return Err(Error::invalid(
-                "legs.length_min",
-                format!("{a} >= legs.length_max {b}"),
-                "must be < legs.length_max",
-            ));
-        }
-        Ok(Legs { stiffness, damping, length_min, length_max })
-    }
-
-    /// `ξ = δ/k` when it is the same for every leg (relative tolerance `1e-12`): the paper's
-    /// proportional case `D = ξK`. `None` otherwise.
-    pub fn proportional_xi(&self) -> Option<f64> {
-        let xi0 = self.damping[0] / self.stiffness[0];
-        let same = (0..6).all(|i| {
-            let xi = self.damping[i] / self.stiffness[i];
-            (xi - xi0).abs() <= 1e-12 * xi0.abs().max(xi.abs())
-        });
-        same.then_some(xi0)
-    }
-
-    /// Whether a leg of this length is inside the stroke — and long enough
-    /// ([`crate::MIN_LEG_LENGTH`]) to have a direction: the one reachability rule.
-    pub fn in_stroke(&self, length: f64) -> bool {
-        length > crate::legs::MIN_LEG_LENGTH
-            && self.length_min.is_none_or(|l| length >= l)
-            && self.length_max.is_none_or(|l| length <= l)
-    }
-}
+use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
+pub use legs::{LegState, Legs, MIN_LEG_LENGTH};
+pub use payload::Payload;
 
 /// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose.
 #[derive(Clone, Debug, PartialEq)]
@@ -189,61 +29,6 @@ pub struct Platform {
     pub legs: Legs,
     /// Home pose: unnamed grid axes stay here.
     pub home: Pose,
-}
-
-/// Parameters of the symmetric 6-6 generator (m and degrees).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Symmetric {
-    /// m.
-    pub base_radius: f64,
-    /// m.
-    pub platform_radius: f64,
-    /// deg.
-    pub base_gap_deg: f64,
-    /// deg.
-    pub platform_gap_deg: f64,
-}
-
-impl Symmetric {
-    /// The joints: leg `2k` joins the base joint at `120k° − g_b/2` to the platform joint at
-    /// `120k° − (60° − g_p/2)`, leg `2k+1` joins `120k° + g_b/2` to `120k° + (60° − g_p/2)`.
-    pub fn joints(&self) -> Result<([Vec3; 6], [Vec3; 6])> {
-        let f = [
-            ("geometry.symmetric.base_radius", self.base_radius),
-            ("geometry.symmetric.platform_radius", self.platform_radius),
-            ("geometry.symmetric.base_gap_deg", self.base_gap_deg),
-            ("geometry.symmetric.platform_gap_deg", self.platform_gap_deg),
-        ];
-        for (n, v) in f {
-            finite(n, v)?;
-        }
-        for (n, v) in &f[..2] {
-            if *v <= 0.0 {
-                return Err(Error::invalid(*n, v, "must be > 0 m"));
-            }
-        }
-        for (n, v) in &f[2..] {
-            if !(0.0..120.0).contains(v) {
-                return Err(Error::invalid(*n, v, "must be in [0, 120) degrees"));
-            }
-        }
-        let at = |r: f64, deg: f64| {
-            let t = deg.to_radians();
-            Vec3::new(r * t.cos(), r * t.sin(), 0.0)
-        };
-        let mut a = [Vec3::zeros(); 6];
-        let mut b = [Vec3::zeros(); 6];
-        for k in 0..3 {
-            let c = 120.0 * k as f64;
-            let half_b = self.base_gap_deg / 2.0;
-            let half_p = 60.0 - self.platform_gap_deg / 2.0;
-            a[2 * k] = at(self.base_radius, c - half_b);
-            a[2 * k + 1] = at(self.base_radius, c + half_b);
-            b[2 * k] = at(self.platform_radius, c - half_p);
-            b[2 * k + 1] = at(self.platform_radius, c + half_p);
-        }
-        Ok((a, b))
-    }
 }
 
 impl Platform {
@@ -281,6 +66,11 @@ impl Platform {
         Ok(p)
     }
 
+    /// This platform with another home pose, validated as [`Platform::new`] does.
+    pub fn with_home(self, home: Pose) -> Result<Self> {
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)
+    }
+
     /// The home pose must be one the platform can stand in: every leg inside its stroke,
     /// and legs that hold the platform in all six directions there (not singular: the
     /// leg wrenches span six dimensions). Six base joints at one point, or six parallel
@@ -315,9 +105,9 @@ impl Platform {
                 ));
             }
         }
-        let k = self.stiffness_base(&legs);
+        let k = legs.weighted_gram(&self.legs.stiffness);
         let n = self.payload.inertia_base(&self.home);
-        let mu2 = crate::modes::harmonic_modes(&k, &n)?.mu_squared;
+        let mu2 = crate::analysis::modes::harmonic_modes(&k, &n)?.mu_squared;
         if crate::analysis::is_singular(mu2[0], mu2[5]) {
             let ratio = if mu2[0] > 0.0 { format!("{:.3e}", (mu2[5] / mu2[0]).sqrt()) } else { "inf".to_owned() };
             return Err(Error::invalid(
@@ -332,14 +122,6 @@ impl Platform {
             ));
         }
         Ok(())
-    }
-
-    /// The embedded default platform, the one `stewart-sweep init` writes (README, *The platform
-    /// file*): symmetric 6-6, base radius 0.5 m, platform radius 0.3 m, both gaps 20°; 50 kg,
-    /// centre of mass (0, 0, 0.05) m, inertia diag(2, 2, 3.5) kg m²; every leg k = 2·10⁷ N/m,
-    /// δ = 8·10⁴ N s/m; stroke 0.55–0.85 m; home (0, 0, 0.6) m, level.
-    pub fn default_platform() -> Self {
-        Self::from_file(Self::default_file()).expect("the embedded default platform is valid")
     }
 
     /// The default platform as a file structure (what `stewart-sweep init` writes).
@@ -374,13 +156,7 @@ impl Platform {
     pub fn from_file(f: PlatformFile) -> Result<Self> {
         let g = &f.geometry;
         let (a, b) = match (&g.base_joints, &g.platform_joints, &g.symmetric) {
-            (None, None, Some(s)) => Symmetric {
-                base_radius: s.base_radius,
-                platform_radius: s.platform_radius,
-                base_gap_deg: s.base_gap_deg,
-                platform_gap_deg: s.platform_gap_deg,
-            }
-            .joints()?,
+            (None, None, Some(s)) => s.joints()?,
             (Some(a), Some(b), None) => {
                 (six_points("geometry.base_joints", a)?, six_points("geometry.platform_joints", b)?)
             }
@@ -508,8 +284,12 @@ impl Platform {
 }
 
 impl Default for Platform {
+    /// The embedded default platform, the one `stewart-sweep init` writes (README, *The platform
+    /// file*): symmetric 6-6, base radius 0.5 m, platform radius 0.3 m, both gaps 20°; 50 kg,
+    /// centre of mass (0, 0, 0.05) m, inertia diag(2, 2, 3.5) kg m²; every leg k = 2·10⁷ N/m,
+    /// δ = 8·10⁴ N s/m; stroke 0.55–0.85 m; home (0, 0, 0.6) m, level.
     fn default() -> Self {
-        Self::default_platform()
+        Self::from_file(Self::default_file()).expect("the embedded default platform is valid")
     }
 }
 
@@ -542,19 +322,4 @@ fn per_leg(field: &str, v: &PerLeg) -> Result<[f64; 6]> {
             Err(Error::invalid(field, format!("{} values", xs.len()), "must be one number or exactly 6"))
         }
     }
-}
-
-fn fmt_mat3(m: &Mat3) -> String {
-    format!(
-        "[[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]]",
-        m[(0, 0)],
-        m[(0, 1)],
-        m[(0, 2)],
-        m[(1, 0)],
-        m[(1, 1)],
-        m[(1, 2)],
-        m[(2, 0)],
-        m[(2, 1)],
-        m[(2, 2)]
-    )
 }

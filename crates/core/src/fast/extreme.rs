@@ -27,7 +27,7 @@
 
 use pulp::{Scalar, Simd};
 
-use crate::lanes::{F, M, MAX_LANES};
+use super::lanes::{F, M, MAX_LANES};
 use crate::math::Mat6;
 
 /// Counts of the extreme-eigenvalue iterations on this thread (debug builds only: with

@@ -1,53 +1,53 @@
-//! The sweep's closing summary, accumulated row by row (memory does not grow with the grid):
+//! A sweep's summary, accumulated row by row (memory does not grow with the grid):
 //! how much of the grid is reachable and over-damped, the pose closest to oscillating, and
 //! the damping that would over-damp every reachable pose — the paper's closing question.
 
 use std::fmt::Write as _;
 use std::time::Duration;
 
-use stewart_vib::{Column, Row, Value};
+use super::columns::{Column, Row, Value};
 
 /// A pose worth naming, with the value that singles it out.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Extreme {
+pub struct Extreme {
     /// The value (margin, or ξ required, s).
-    pub(crate) value: f64,
+    pub value: f64,
     /// Its pose id.
-    pub(crate) pose_id: u64,
+    pub pose_id: u64,
     /// Its grid coordinates (m, deg).
-    pub(crate) coordinates: [f64; 6],
+    pub coordinates: [f64; 6],
 }
 
 /// Running totals over the rows of a sweep.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Summary {
+pub struct Summary {
     /// Rows seen.
-    pub(crate) poses: u64,
+    pub poses: u64,
     /// Reachable rows.
-    pub(crate) reachable: u64,
+    pub reachable: u64,
     /// Reachable and over-damped rows.
-    pub(crate) overdamped: u64,
+    pub overdamped: u64,
     /// Reachable singular rows (no finite ξ over-damps them).
-    pub(crate) singular: u64,
+    pub singular: u64,
     /// The first singular reachable pose.
-    pub(crate) first_singular: Option<(u64, [f64; 6])>,
+    pub first_singular: Option<(u64, [f64; 6])>,
     /// The smallest margin over reachable poses (proportional damping only).
-    pub(crate) min_margin: Option<Extreme>,
+    pub min_margin: Option<Extreme>,
     /// The largest `xi_req_s` over reachable non-singular poses.
-    pub(crate) max_xi_req: Option<Extreme>,
+    pub max_xi_req: Option<Extreme>,
 }
 
 /// The summary's view of a reachable pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Verdict {
+pub struct Verdict {
     /// Singular pose.
-    pub(crate) singular: bool,
+    pub singular: bool,
     /// Over-damped pose.
-    pub(crate) overdamped: bool,
+    pub overdamped: bool,
     /// `ξ²μ_min² − 4` (proportional damping only).
-    pub(crate) margin: Option<f64>,
+    pub margin: Option<f64>,
     /// `2/μ_min`, s (`None` when singular).
-    pub(crate) xi_req_s: Option<f64>,
+    pub xi_req_s: Option<f64>,
 }
 
 fn float(v: Value) -> Option<f64> {
@@ -66,18 +66,18 @@ fn keep(slot: &mut Option<Extreme>, value: f64, pose_id: u64, coordinates: [f64;
 
 impl Summary {
     /// Account for one row.
-    pub(crate) fn add(&mut self, row: &Row) {
+    pub fn add(&mut self, row: &Row) {
         let analysed = row.reachable.then(|| Verdict {
-            singular: matches!(row.value(Column::Singular), Value::Boolean(Some(true))),
-            overdamped: matches!(row.value(Column::Overdamped), Value::Boolean(Some(true))),
-            margin: float(row.value(Column::Margin)),
-            xi_req_s: float(row.value(Column::XiReq)),
+            singular: matches!(row.value(Column::SINGULAR), Value::Boolean(Some(true))),
+            overdamped: matches!(row.value(Column::OVERDAMPED), Value::Boolean(Some(true))),
+            margin: float(row.value(Column::MARGIN)),
+            xi_req_s: float(row.value(Column::XI_REQ)),
         });
         self.add_verdict(row.pose_id, row.coordinates, analysed);
     }
 
     /// Account for one pose: `verdict` is `None` when it is unreachable.
-    pub(crate) fn add_verdict(&mut self, pose_id: u64, coordinates: [f64; 6], verdict: Option<Verdict>) {
+    pub fn add_verdict(&mut self, pose_id: u64, coordinates: [f64; 6], verdict: Option<Verdict>) {
         self.poses += 1;
         let Some(v) = verdict else { return };
         self.reachable += 1;
@@ -99,7 +99,7 @@ impl Summary {
     }
 
     /// Account for a window of rows (in pose-id order).
-    pub(crate) fn add_all(&mut self, rows: &[Row]) {
+    pub fn add_all(&mut self, rows: &[Row]) {
         for r in rows {
             self.add(r);
         }
@@ -107,7 +107,7 @@ impl Summary {
 
     /// Account for the rows summarised in `later`, which all come after this summary's
     /// rows: the same as adding them here one by one (ties still keep the lower pose id).
-    pub(crate) fn merge(&mut self, later: &Summary) {
+    pub fn merge(&mut self, later: &Summary) {
         self.poses += later.poses;
         self.reachable += later.reachable;
         self.overdamped += later.overdamped;
@@ -121,9 +121,9 @@ impl Summary {
         }
     }
 
-    /// The report: a few lines for stderr. `stiffness` is each leg's `k` (N/m), `xi` the
-    /// platform's `ξ = δ/k` when proportional.
-    pub(crate) fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Duration) -> String {
+    /// The report: a few lines for a person. `stiffness` is each leg's `k` (N/m), `xi` the
+    /// platform's `ξ = δ/k` when proportional; with `elapsed`, a last line of time and rate.
+    pub fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Option<Duration>) -> String {
         let pct = |n: u64, of: u64| if of == 0 { 0.0 } else { 100.0 * n as f64 / of as f64 };
         let mut s = String::new();
         let _ = writeln!(
@@ -170,16 +170,18 @@ impl Summary {
                 let _ = writeln!(s, "  the platform has xi = {xi:.6e} s ({:.3} x the required)", xi / x.value);
             }
         }
-        let secs = elapsed.as_secs_f64();
-        let rate = if secs > 0.0 { self.poses as f64 / secs } else { 0.0 };
-        let _ = writeln!(s, "{secs:.2} s, {rate:.0} poses/s");
+        if let Some(elapsed) = elapsed {
+            let secs = elapsed.as_secs_f64();
+            let rate = if secs > 0.0 { self.poses as f64 / secs } else { 0.0 };
+            let _ = writeln!(s, "{secs:.2} s, {rate:.0} poses/s");
+        }
         s
     }
 }
 
 /// Grid coordinates as a `--pose` spec (m, deg), ready to paste into `inspect`.
-pub(crate) fn fmt_pose(c: &[f64; 6]) -> String {
-    stewart_vib::AXES.iter().zip(c).map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")
+pub fn fmt_pose(c: &[f64; 6]) -> String {
+    crate::pose::AXES.iter().zip(c).map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")
 }
 
 #[cfg(test)]
@@ -210,7 +212,7 @@ mod tests {
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (5, 3, 2, 0));
         assert_eq!(s.min_margin.map(|m| (m.value, m.pose_id)), Some((-0.2, 2)));
         assert_eq!(s.max_xi_req.map(|m| (m.value, m.pose_id)), Some((0.005, 2)));
-        let text = s.report(&[2.0e7; 6], Some(0.004), Duration::from_secs(2));
+        let text = s.report(&[2.0e7; 6], Some(0.004), Some(Duration::from_secs(2)));
         assert!(text.contains("5 poses: 3 reachable (60.0 %), 2 of them over-damped (66.7 % of reachable)"), "{text}");
         assert!(text.contains("smallest margin -0.2000 (oscillates) at pose 2: x=2,y=0,z=0.6"), "{text}");
         // δ = ξ·k = 0.005 s · 2e7 N/m = 1e5 N s/m
@@ -227,7 +229,7 @@ mod tests {
         add(&mut s, 0, Some((true, false, Some(-4.0), None)));
         add(&mut s, 1, Some((false, false, Some(-1.0), Some(0.01))));
         assert_eq!(s.singular, 1);
-        let text = s.report(&[1.0; 6], None, Duration::from_secs(1));
+        let text = s.report(&[1.0; 6], None, Some(Duration::from_secs(1)));
         assert!(text.contains("no finite damping over-damps them"), "{text}");
         assert!(text.contains("every non-singular reachable pose"), "{text}");
     }
@@ -236,7 +238,7 @@ mod tests {
     fn non_proportional_damping_has_no_margin() {
         let mut s = Summary::default();
         add(&mut s, 0, Some((false, true, None, Some(0.002))));
-        let text = s.report(&[1.0; 6], None, Duration::ZERO);
+        let text = s.report(&[1.0; 6], None, Some(Duration::ZERO));
         assert!(text.contains("not proportional"), "{text}");
         assert!(text.contains("0 poses/s"), "{text}");
     }
@@ -244,15 +246,14 @@ mod tests {
 
 #[cfg(test)]
 mod row_tests {
-    use stewart_vib::{Evaluator, FrameChoice, Platform};
-
     use super::*;
+    use crate::{Evaluator, FrameChoice, Grid, Platform, Pose};
 
     #[test]
     fn rows_feed_the_summary() {
-        let e = Evaluator::new(Platform::default_platform(), FrameChoice::Com);
-        let home = e.evaluate(0, [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]).unwrap();
-        let far = e.evaluate(1, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]).unwrap();
+        let e = Evaluator::new(Platform::default(), FrameChoice::Com);
+        let home = e.evaluate(0, &Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)).unwrap();
+        let far = e.evaluate(1, &Pose::from_xyz_rpy(0.0, 0.0, 2.0, 0.0, 0.0, 0.0)).unwrap();
         let mut s = Summary::default();
         s.add_all(&[home, far]);
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (2, 1, 1, 0));
@@ -265,10 +266,10 @@ mod row_tests {
     #[test]
     fn merged_summaries_equal_one_pass() {
         // reachable, unreachable and singular-free poses; equal margins at mirrored poses
-        let p = Platform::default_platform();
-        let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.2:0.2:5,yaw=-30:30:3", &p.home).unwrap();
+        let p = Platform::default();
+        let grid = Grid::parse("x=-0.3:0.3:7,y=-0.2:0.2:5,yaw=-30:30:3", &p.home).unwrap();
         let e = Evaluator::new(p, FrameChoice::Com);
-        let rows: Vec<Row> = (0..grid.len()).map(|id| e.evaluate(id, grid.coordinates(id)).unwrap()).collect();
+        let rows: Vec<Row> = (0..grid.len()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect();
         let mut whole = Summary::default();
         whole.add_all(&rows);
         assert!(whole.reachable > 0 && whole.reachable < whole.poses);

@@ -4,8 +4,8 @@
 //! `M = −I` has that too. `M ≻ 0` iff every γ is real and every principal screw has
 //! `sᵢᵀ M sᵢ = γᵢ sᵢᵀQ₀sᵢ = 2γᵢ ωᵢ·vᵢ > 0`, i.e. its pitch has the sign of its γ.
 
+use crate::analysis::linalg::{cmp_complex, general_eigen};
 use crate::error::Result;
-use crate::linalg::{cmp_complex, general_eigen};
 use crate::math::{Complex, Mat6, Screw, q0};
 use crate::screw::screw_axis;
 

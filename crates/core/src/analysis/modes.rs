@@ -1,7 +1,7 @@
 //! Harmonic screws (`K s = μ² N s`) and damped eigen-solutions (`(λ²N + λD + K) z = 0`).
 
+use crate::analysis::linalg::{cmp_complex, fix_sign, general_eigen, sym_eigen};
 use crate::error::{Error, Result};
-use crate::linalg::{cmp_complex, fix_sign, general_eigen, sym_eigen};
 use crate::math::{Complex, Mat6};
 
 /// Ball's harmonic screws of the undamped system `N z̈ + K z = 0`.

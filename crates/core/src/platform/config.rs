@@ -3,6 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result, finite};
+use crate::math::Vec3;
+
 /// The whole platform file.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -98,4 +101,46 @@ pub struct HomeFile {
     /// Roll, pitch, yaw in degrees, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
     #[serde(default)]
     pub rpy_deg: [f64; 3],
+}
+
+impl SymmetricFile {
+    /// The joints: leg `2k` joins the base joint at `120k° − g_b/2` to the platform joint at
+    /// `120k° − (60° − g_p/2)`, leg `2k+1` joins `120k° + g_b/2` to `120k° + (60° − g_p/2)`.
+    pub fn joints(&self) -> Result<([Vec3; 6], [Vec3; 6])> {
+        let f = [
+            ("geometry.symmetric.base_radius", self.base_radius),
+            ("geometry.symmetric.platform_radius", self.platform_radius),
+            ("geometry.symmetric.base_gap_deg", self.base_gap_deg),
+            ("geometry.symmetric.platform_gap_deg", self.platform_gap_deg),
+        ];
+        for (n, v) in f {
+            finite(n, v)?;
+        }
+        for (n, v) in &f[..2] {
+            if *v <= 0.0 {
+                return Err(Error::invalid(*n, v, "must be > 0 m"));
+            }
+        }
+        for (n, v) in &f[2..] {
+            if !(0.0..120.0).contains(v) {
+                return Err(Error::invalid(*n, v, "must be in [0, 120) degrees"));
+            }
+        }
+        let at = |r: f64, deg: f64| {
+            let t = deg.to_radians();
+            Vec3::new(r * t.cos(), r * t.sin(), 0.0)
+        };
+        let mut a = [Vec3::zeros(); 6];
+        let mut b = [Vec3::zeros(); 6];
+        for k in 0..3 {
+            let c = 120.0 * k as f64;
+            let half_b = self.base_gap_deg / 2.0;
+            let half_p = 60.0 - self.platform_gap_deg / 2.0;
+            a[2 * k] = at(self.base_radius, c - half_b);
+            a[2 * k + 1] = at(self.base_radius, c + half_b);
+            b[2 * k] = at(self.platform_radius, c - half_p);
+            b[2 * k + 1] = at(self.platform_radius, c + half_p);
+        }
+        Ok((a, b))
+    }
 }

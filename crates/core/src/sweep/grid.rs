@@ -10,10 +10,7 @@ use std::ops::Range;
 use std::str::FromStr;
 
 use crate::error::{Error, Result};
-use crate::pose::Pose;
-
-/// The six axis names, in pose-id order.
-pub const AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+use crate::pose::{AXES, Pose};
 
 /// One axis of a grid: `count` values from `start` to `stop` inclusive.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,7 +44,7 @@ impl Axis {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     /// `x, y, z` in m, `roll, pitch, yaw` in degrees.
-    pub axes: [Axis; 6],
+    axes: [Axis; 6],
     spec: String,
 }
 
@@ -132,13 +129,30 @@ impl Grid {
 
     /// The pose of `id` (m, rad).
     pub fn pose(&self, id: u64) -> Pose {
-        pose_from_coordinates(&self.coordinates(id))
+        Pose::from_coordinates(&self.coordinates(id))
+    }
+
+    /// The axes, `x, y, z` in m, `roll, pitch, yaw` in degrees.
+    pub fn axes(&self) -> &[Axis; 6] {
+        &self.axes
+    }
+
+    /// Pose ids along one line of the grid: the count of its fastest-varying axis with more
+    /// than one value (`u64::MAX` for a single pose).
+    pub(crate) fn line_len(&self) -> u64 {
+        self.axes.iter().rev().find(|a| a.count > 1).map_or(u64::MAX, |a| a.count)
     }
 }
 
-/// `[x, y, z]` in m and `[roll, pitch, yaw]` in degrees to a pose.
-pub fn pose_from_coordinates(c: &[f64; 6]) -> Pose {
-    Pose::from_xyz_rpy(c[0], c[1], c[2], c[3].to_radians(), c[4].to_radians(), c[5].to_radians())
+/// The pose at grid coordinates (or a map's pose columns); an error naming the pose and
+/// axis unless all are finite.
+pub(crate) fn checked_pose(pose_id: u64, coordinates: &[f64; 6]) -> Result<Pose> {
+    for (n, v) in AXES.iter().zip(coordinates) {
+        if !v.is_finite() {
+            return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
+        }
+    }
+    Ok(Pose::from_coordinates(coordinates))
 }
 
 impl fmt::Display for Grid {
@@ -198,13 +212,29 @@ fn parse_axis(name: &str, val: &str) -> Result<Axis> {
 /// Shard `k` of `n` (1-based): the contiguous pose-id block `[⌊(k−1)P/n⌋, ⌊kP/n⌋)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
-    /// 1-based index.
-    pub index: u64,
-    /// Number of shards.
-    pub count: u64,
+    index: u64,
+    count: u64,
 }
 
 impl Shard {
+    /// Shard `index` of `count` (1-based): an error unless `1 ≤ index ≤ count`.
+    pub fn new(index: u64, count: u64) -> Result<Self> {
+        if index == 0 || count == 0 || index > count {
+            return Err(Error::invalid("shard", format!("{index}/{count}"), "must be K/N with 1 <= K <= N"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The 1-based index.
+    pub fn index(&self) -> u64 {
+        self.index
+    }
+
+    /// The number of shards.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
     /// The whole grid.
     pub fn whole() -> Self {
         Shard { index: 1, count: 1 }
@@ -227,7 +257,7 @@ impl Shard {
     /// let env = [("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "1"),
     ///            ("SLURM_ARRAY_TASK_STEP", "2"), ("SLURM_ARRAY_TASK_COUNT", "16")];
     /// let var = |v: &str| env.iter().find(|(k, _)| *k == v).map(|(_, x)| x.to_string());
-    /// assert_eq!(Shard::from_slurm_array(var)?, Shard { index: 4, count: 16 });
+    /// assert_eq!(Shard::from_slurm_array(var)?, Shard::new(4, 16)?);
     /// # Ok::<(), stewart_vib::Error>(())
     /// ```
     pub fn from_slurm_array(var: impl Fn(&str) -> Option<String>) -> Result<Self> {

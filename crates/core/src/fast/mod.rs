@@ -1,16 +1,24 @@
-//! The per-pose kernel of the sweep for the default columns: no allocation, no full
-//! eigen-decomposition.
+//! The fast path: the sweep's per-pose kernel for the default columns with proportional
+//! damping — no allocation, no full eigen-decomposition, several poses per SIMD lane. It is
+//! private to the crate (the evaluator chooses it); tests and benches reach its parts
+//! through the `internals` feature. The reference model it is checked against is
+//! [`crate::analysis`].
+//!
+//! - `mod.rs` (this file): the kernel proper, matrices to the default values.
+//! - `driver`: lanes of poses, warm-start chains, rows out.
+//! - `extreme`: extreme eigenvalues of the 6×6 matrices (tridiagonal + Laguerre), in lanes.
+//! - `lanes`: the SIMD lane types over `pulp`.
 //!
 //! What it exploits:
 //! - In the `com` frame (origin at the centre of mass, principal axes) `N = diag(d)` and
 //!   the platform joints are constants; only the base joints move (the paper's §8 remark).
 //! - `K s = μ² N s` becomes the symmetric `A = D^{-1/2} K D^{-1/2}`, no Cholesky.
 //! - The default columns need only `μ_min`, `μ_max` and the least eigenvalue of
-//!   `ξ²K − 4N`: extreme eigenvalues ([`crate::kernel_extremes_warm`]) instead of full
+//!   `ξ²K − 4N`: extreme eigenvalues (`extreme::kernel_extremes_warm`) instead of full
 //!   solves. With proportional damping the decay rate of a mode rises with μ until
 //!   `ξμ = 2`, then falls, so the slowest decay is at `μ_min` or `μ_max`; the least damping
 //!   ratio `ξμ/2` is at `μ_min`.
-//! - One pose per SIMD lane ([`crate::lanes`]): the code is generic over `pulp::Simd`, run
+//! - One pose per SIMD lane (`lanes`): the code is generic over `pulp::Simd`, run
 //!   with AVX2 on four poses at once when the CPU has it, with the same bits per pose as
 //!   the scalar instance.
 
@@ -19,21 +27,27 @@
     reason = "generic SIMD code must inline into the body `pulp` compiles for the instruction set (lanes.rs)"
 )]
 
+pub(crate) mod driver;
+// without `internals`, what only the tests, benches and that feature use is unreachable
+#[cfg_attr(not(feature = "internals"), allow(unreachable_pub, dead_code))]
+pub(crate) mod extreme;
+pub(crate) mod lanes;
+
 use pulp::{Scalar, Simd};
 
+use crate::analysis::linalg::sym_eigen;
+use crate::analysis::modes::proportional_pair;
 use crate::error::{Error, Result};
-use crate::extreme::{Lower, kernel_lanes, lane_matrix};
 use crate::frame::FrameChoice;
-use crate::lanes::{F, M, MAX_LANES};
-use crate::linalg::sym_eigen;
 use crate::math::{Mat6, Vec3};
-use crate::modes::proportional_pair;
 use crate::platform::{Payload, Platform};
 use crate::pose::Pose;
+use extreme::{Lower, kernel_lanes, lane_matrix};
+use lanes::{F, M, MAX_LANES};
 
 /// The default-column values of one reachable pose.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct DefaultValues {
+pub(crate) struct DefaultValues {
     /// `μ_min²`, `μ_max²`, (rad/s)².
     pub mu_squared_min: f64,
     /// `μ_max²`.
@@ -71,7 +85,7 @@ const FIRST: f64 = 1e-2;
 const FLOOR: f64 = 1e-9;
 
 impl Chain {
-    /// Warm starts for [`crate::kernel_extremes_warm`] (NaN, i.e. cold, on an empty chain).
+    /// Warm starts for `extreme::kernel_extremes_warm` (NaN, i.e. cold, on an empty chain).
     pub(crate) fn starts(&self) -> [f64; 3] {
         std::array::from_fn(|l| {
             let outwards = if l == 1 { 1.0 } else { -1.0 };
@@ -256,7 +270,7 @@ impl Kernel {
             decay_min_per_s: decay(mu_min).min(decay(mu_max)).max(0.0),
             min_eig,
             margin: xi * xi * mu2_min - 4.0,
-            xi_req_s: crate::overdamping::xi_required(mu_min, singular),
+            xi_req_s: crate::analysis::overdamping::xi_req(mu_min, singular),
         }
     }
 }

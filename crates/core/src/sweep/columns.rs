@@ -1,0 +1,468 @@
+//! The columns of a map, defined once: [`COLUMNS`] holds each column's name, unit, group,
+//! nullability, meaning and how its value is read from a [`Row`]. The CSV and Parquet
+//! writers, the Python tables and the column list in the docs all read this table; adding a
+//! column is one entry here plus the computation that fills its [`RowValues`] field.
+
+use crate::error::{Error, Result};
+
+/// One row: a pose and its analysis. Analysis fields are `None` on unreachable poses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Index in the grid.
+    pub pose_id: u64,
+    /// The pose columns: `x, y, z` (m), `roll, pitch, yaw` (deg).
+    pub coordinates: [f64; 6],
+    /// Leg lengths, m (known even when unreachable: they say why).
+    pub leg_lengths: [f64; 6],
+    /// Every leg inside its stroke.
+    pub reachable: bool,
+    /// The analysis, `None` when unreachable.
+    pub values: Option<RowValues>,
+}
+
+/// The analysis columns of a reachable pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowValues {
+    /// `μ_max/μ_min` above [`crate::SINGULAR_CONDITION`].
+    pub singular: bool,
+    /// Lowest undamped frequency, Hz.
+    pub f_min_hz: f64,
+    /// Highest undamped frequency, Hz.
+    pub f_max_hz: f64,
+    /// Least modal damping ratio.
+    pub zeta_min: f64,
+    /// `−max Re λ`, 1/s.
+    pub decay_min_per_s: f64,
+    /// Least eigenvalue of `ξ²K − 4N` in the frame (proportional case).
+    pub min_eig: Option<f64>,
+    /// `ξ²μ_min² − 4` (proportional case).
+    pub margin: Option<f64>,
+    /// No eigen-solution oscillates.
+    pub overdamped: bool,
+    /// `2/μ_min`, s (`None` when singular).
+    pub xi_req_s: Option<f64>,
+    /// All six modes, when the evaluator was asked for mode columns (boxed: most sweeps do
+    /// not ask, and a row without them is 40 % smaller to move and to encode from).
+    pub modes: Option<Box<ModeValues>>,
+}
+
+/// The per-mode columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeValues {
+    /// Undamped frequencies, Hz, ascending.
+    pub frequencies_hz: [f64; 6],
+    /// Modal damping ratios by ascending frequency.
+    pub damping_ratios: [f64; 6],
+    /// Harmonic-screw pitches, m/rad (`inf` for a pure translation).
+    pub pitches_m: [f64; 6],
+}
+
+impl Row {
+    /// The cell of a column.
+    pub fn value(&self, c: Column) -> Value {
+        match c.def().read {
+            Read::UInt64(get) => Value::UInt64(get(self)),
+            Read::Float64(get) => Value::Float64(get(self)),
+            Read::Boolean(get) => Value::Boolean(get(self)),
+        }
+    }
+
+    fn analysis(&self) -> Option<&RowValues> {
+        self.values.as_ref()
+    }
+
+    fn modes(&self) -> Option<&ModeValues> {
+        self.values.as_ref()?.modes.as_deref()
+    }
+}
+
+/// A value of one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// An integer.
+    UInt64(u64),
+    /// A float or null.
+    Float64(Option<f64>),
+    /// A boolean or null.
+    Boolean(Option<bool>),
+}
+
+/// Storage type of a column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnType {
+    /// Unsigned 64-bit integer.
+    UInt64,
+    /// 64-bit float.
+    Float64,
+    /// Boolean.
+    Boolean,
+}
+
+/// How a column's cell is read from a row; the variant is the column's storage type.
+#[derive(Clone, Copy, Debug)]
+pub enum Read {
+    /// An integer, never null.
+    UInt64(fn(&Row) -> u64),
+    /// A float, `None` for null.
+    Float64(fn(&Row) -> Option<f64>),
+    /// A boolean, `None` for null.
+    Boolean(fn(&Row) -> Option<bool>),
+}
+
+/// The groups a column selection is made of (`--columns`, `columns=`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Group {
+    /// The pose: `pose_id` and the six grid coordinates; always written.
+    Pose,
+    /// The analysis every map has; always written.
+    Default,
+    /// Leg lengths (`legs`).
+    Legs,
+    /// All six modes (`modes`): frequencies, damping ratios, harmonic-screw pitches.
+    Modes,
+}
+
+impl Group {
+    /// The name a selection uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::Pose => "pose",
+            Group::Default => "default",
+            Group::Legs => "legs",
+            Group::Modes => "modes",
+        }
+    }
+}
+
+/// A column's definition: one entry of [`COLUMNS`].
+#[derive(Clone, Copy, Debug)]
+pub struct ColumnDef {
+    /// The name, unit included (`f_min_hz`).
+    pub name: &'static str,
+    /// The unit (`"–"` for a dimensionless number, a count or a flag).
+    pub unit: &'static str,
+    /// The group it belongs to.
+    pub group: Group,
+    /// Whether it can hold nulls (the analysis columns, null on unreachable poses).
+    pub nullable: bool,
+    /// What it means, one line (Markdown).
+    pub meaning: &'static str,
+    /// How its value is read from a row.
+    pub read: Read,
+}
+
+fn coordinate<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.coordinates[I])
+}
+fn leg<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.leg_lengths[I])
+}
+fn frequency<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.modes()?.frequencies_hz[I])
+}
+fn damping_ratio<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.modes()?.damping_ratios[I])
+}
+fn pitch<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.modes()?.pitches_m[I])
+}
+
+const fn def(
+    name: &'static str,
+    unit: &'static str,
+    group: Group,
+    nullable: bool,
+    meaning: &'static str,
+    read: Read,
+) -> ColumnDef {
+    ColumnDef { name, unit, group, nullable, meaning, read }
+}
+
+use Group::{Default as D, Legs as L, Modes as Mo, Pose as P};
+use Read::{Boolean as B, Float64 as F};
+
+/// Every column, in canonical order: pose, default analysis, legs, frequencies, damping
+/// ratios, pitches. A selection is always written in this order.
+pub const COLUMNS: [ColumnDef; 41] = [
+    def("pose_id", "–", P, false, "index in the grid (C order, yaw fastest)", Read::UInt64(|r| r.pose_id)),
+    def("x_m", "m", P, false, "position of the platform frame's origin, x", F(coordinate::<0>)),
+    def("y_m", "m", P, false, "position of the platform frame's origin, y", F(coordinate::<1>)),
+    def("z_m", "m", P, false, "position of the platform frame's origin, z", F(coordinate::<2>)),
+    def("roll_deg", "deg", P, false, "orientation, roll (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`)", F(coordinate::<3>)),
+    def("pitch_deg", "deg", P, false, "orientation, pitch", F(coordinate::<4>)),
+    def("yaw_deg", "deg", P, false, "orientation, yaw", F(coordinate::<5>)),
+    def(
+        "reachable",
+        "–",
+        D,
+        false,
+        "every leg inside its stroke (if not, the analysis columns are null)",
+        B(|r| Some(r.reachable)),
+    ),
+    def(
+        "singular",
+        "–",
+        D,
+        true,
+        "`μ_max/μ_min > 10⁶`: the leg wrenches, weighted by stiffness and mass, are (nearly) rank-deficient — a soft pose",
+        B(|r| Some(r.analysis()?.singular)),
+    ),
+    def("f_min_hz", "Hz", D, true, "lowest undamped natural frequency `μ_min/2π`", F(|r| Some(r.analysis()?.f_min_hz))),
+    def("f_max_hz", "Hz", D, true, "highest undamped natural frequency", F(|r| Some(r.analysis()?.f_max_hz))),
+    def("zeta_min", "–", D, true, "least modal damping ratio", F(|r| Some(r.analysis()?.zeta_min))),
+    def(
+        "decay_min_per_s",
+        "1/s",
+        D,
+        true,
+        "slowest decay rate `−max Re λ`: how fast the last vibration dies",
+        F(|r| Some(r.analysis()?.decay_min_per_s)),
+    ),
+    def(
+        "min_eig",
+        "mixed",
+        D,
+        true,
+        "least eigenvalue of `ξ²K − 4N` in the frame; its sign is frame-invariant, its size is not (null for non-proportional damping)",
+        F(|r| r.analysis()?.min_eig),
+    ),
+    def(
+        "margin",
+        "–",
+        D,
+        true,
+        "`ξ²μ_min² − 4`, frame-invariant; `> 0` ⇔ over-damped (null for non-proportional damping)",
+        F(|r| r.analysis()?.margin),
+    ),
+    def("overdamped", "–", D, true, "no mode oscillates", B(|r| Some(r.analysis()?.overdamped))),
+    def(
+        "xi_req_s",
+        "s",
+        D,
+        true,
+        "`2/μ_min`: the least `ξ = δ/k` that over-damps this pose (null at a singular pose)",
+        F(|r| r.analysis()?.xi_req_s),
+    ),
+    def("l1_m", "m", L, false, "length of leg 1 (known even when unreachable)", F(leg::<0>)),
+    def("l2_m", "m", L, false, "length of leg 2", F(leg::<1>)),
+    def("l3_m", "m", L, false, "length of leg 3", F(leg::<2>)),
+    def("l4_m", "m", L, false, "length of leg 4", F(leg::<3>)),
+    def("l5_m", "m", L, false, "length of leg 5", F(leg::<4>)),
+    def("l6_m", "m", L, false, "length of leg 6", F(leg::<5>)),
+    def("f1_hz", "Hz", Mo, true, "undamped natural frequency 1 (ascending)", F(frequency::<0>)),
+    def("f2_hz", "Hz", Mo, true, "undamped natural frequency 2", F(frequency::<1>)),
+    def("f3_hz", "Hz", Mo, true, "undamped natural frequency 3", F(frequency::<2>)),
+    def("f4_hz", "Hz", Mo, true, "undamped natural frequency 4", F(frequency::<3>)),
+    def("f5_hz", "Hz", Mo, true, "undamped natural frequency 5", F(frequency::<4>)),
+    def("f6_hz", "Hz", Mo, true, "undamped natural frequency 6", F(frequency::<5>)),
+    def("zeta1", "–", Mo, true, "damping ratio of mode 1 (by ascending frequency)", F(damping_ratio::<0>)),
+    def("zeta2", "–", Mo, true, "damping ratio of mode 2", F(damping_ratio::<1>)),
+    def("zeta3", "–", Mo, true, "damping ratio of mode 3", F(damping_ratio::<2>)),
+    def("zeta4", "–", Mo, true, "damping ratio of mode 4", F(damping_ratio::<3>)),
+    def("zeta5", "–", Mo, true, "damping ratio of mode 5", F(damping_ratio::<4>)),
+    def("zeta6", "–", Mo, true, "damping ratio of mode 6", F(damping_ratio::<5>)),
+    def("h1_m", "m/rad", Mo, true, "pitch of harmonic screw 1 (`inf` for a pure translation)", F(pitch::<0>)),
+    def("h2_m", "m/rad", Mo, true, "pitch of harmonic screw 2", F(pitch::<1>)),
+    def("h3_m", "m/rad", Mo, true, "pitch of harmonic screw 3", F(pitch::<2>)),
+    def("h4_m", "m/rad", Mo, true, "pitch of harmonic screw 4", F(pitch::<3>)),
+    def("h5_m", "m/rad", Mo, true, "pitch of harmonic screw 5", F(pitch::<4>)),
+    def("h6_m", "m/rad", Mo, true, "pitch of harmonic screw 6", F(pitch::<5>)),
+];
+
+/// A column of a map: an index into [`COLUMNS`] (only valid ones exist).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Column(u8);
+
+/// The columns every map has, in order: the pose, then the default analysis.
+pub const DEFAULT_COLUMNS: [Column; 17] = {
+    let mut out = [Column(0); 17];
+    let mut i = 0;
+    while i < 17 {
+        out[i] = Column(i as u8);
+        i += 1;
+    }
+    out
+};
+
+impl Column {
+    /// `pose_id`.
+    pub const POSE_ID: Column = Column(0);
+    /// `reachable`.
+    pub const REACHABLE: Column = Column(7);
+    /// `singular`.
+    pub const SINGULAR: Column = Column(8);
+    /// `f_min_hz`.
+    pub const F_MIN: Column = Column(9);
+    /// `zeta_min`.
+    pub const ZETA_MIN: Column = Column(11);
+    /// `decay_min_per_s`.
+    pub const DECAY_MIN: Column = Column(12);
+    /// `min_eig`.
+    pub const MIN_EIG: Column = Column(13);
+    /// `margin`.
+    pub const MARGIN: Column = Column(14);
+    /// `overdamped`.
+    pub const OVERDAMPED: Column = Column(15);
+    /// `xi_req_s`.
+    pub const XI_REQ: Column = Column(16);
+
+    /// The grid coordinate column `i` (`x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg`, `i < 6`).
+    pub fn coordinate(i: usize) -> Option<Column> {
+        (i < 6).then(|| Column(1 + i as u8))
+    }
+
+    /// Every column, in canonical order.
+    pub fn all() -> Vec<Column> {
+        Column::every().collect()
+    }
+
+    fn every() -> impl Iterator<Item = Column> + Clone {
+        (0..COLUMNS.len() as u8).map(Column)
+    }
+
+    /// The columns of a group, in order.
+    pub fn group(g: Group) -> impl Iterator<Item = Column> + Clone {
+        Column::every().filter(move |c| c.def().group == g)
+    }
+
+    /// The column of this name.
+    pub fn named(name: &str) -> Option<Column> {
+        Column::every().find(|c| c.name() == name)
+    }
+
+    /// Its definition.
+    pub fn def(self) -> &'static ColumnDef {
+        &COLUMNS[self.0 as usize]
+    }
+
+    /// The name, unit included.
+    pub fn name(self) -> &'static str {
+        self.def().name
+    }
+
+    /// The unit (`"–"`: dimensionless, a count or a flag).
+    pub fn unit(self) -> &'static str {
+        self.def().unit
+    }
+
+    /// The group.
+    pub fn group_of(self) -> Group {
+        self.def().group
+    }
+
+    /// Storage type.
+    pub fn column_type(self) -> ColumnType {
+        match self.def().read {
+            Read::UInt64(_) => ColumnType::UInt64,
+            Read::Float64(_) => ColumnType::Float64,
+            Read::Boolean(_) => ColumnType::Boolean,
+        }
+    }
+
+    /// Whether the column can hold nulls.
+    pub fn nullable(self) -> bool {
+        self.def().nullable
+    }
+
+    /// How its value is read from a row.
+    pub fn read(self) -> Read {
+        self.def().read
+    }
+
+    /// A grid coordinate (`x_m … yaw_deg`): values the grid repeats, not computed.
+    pub fn is_coordinate(self) -> bool {
+        (1..7).contains(&self.0)
+    }
+}
+
+/// Parse a column selection: a comma list of groups (`default`, `legs`, `modes`, `all`)
+/// and column names. The default columns are always written; the result is in canonical
+/// order without repeats.
+pub fn parse_columns(spec: &str) -> Result<Vec<Column>> {
+    let mut chosen = [false; COLUMNS.len()];
+    for c in DEFAULT_COLUMNS {
+        chosen[c.0 as usize] = true;
+    }
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let group = match item {
+            "default" => Some(Group::Default),
+            "legs" => Some(Group::Legs),
+            "modes" => Some(Group::Modes),
+            _ => None,
+        };
+        if item == "all" {
+            chosen = [true; COLUMNS.len()];
+        } else if let Some(g) = group {
+            Column::group(g).for_each(|c| chosen[c.0 as usize] = true);
+        } else if let Some(c) = Column::named(item) {
+            chosen[c.0 as usize] = true;
+        } else {
+            return Err(Error::invalid(
+                "columns",
+                format!("{item:?}"),
+                "unknown column; give default, legs, modes, all, or column names such as l1_m, f3_hz, zeta2, h6_m",
+            ));
+        }
+    }
+    Ok(Column::every().filter(|c| chosen[c.0 as usize]).collect())
+}
+
+/// The column list as a Markdown table (`column | unit | meaning`), for the docs: one row
+/// per column of the groups given, in order.
+pub fn markdown_table(groups: &[Group]) -> String {
+    let mut s = String::from("| column | unit | meaning |\n|---|---|---|\n");
+    for c in Column::every().filter(|c| groups.contains(&c.group_of())) {
+        s.push_str(&format!("| `{}` | {} | {} |\n", c.name(), c.unit(), c.def().meaning));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_carry_their_unit() {
+        let names: Vec<&str> = Column::every().map(Column::name).collect();
+        let mut sorted = names.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len(), "{names:?}");
+        for c in Column::every() {
+            let suffix = match c.unit() {
+                "m" | "m/rad" => "_m",
+                "deg" => "_deg",
+                "Hz" => "_hz",
+                "1/s" => "_per_s",
+                "s" => "_s",
+                _ => "",
+            };
+            assert!(c.name().ends_with(suffix), "{} in {}", c.name(), c.unit());
+        }
+    }
+
+    #[test]
+    fn the_named_constants_are_their_columns() {
+        let pairs = [
+            (Column::POSE_ID, "pose_id"),
+            (Column::REACHABLE, "reachable"),
+            (Column::SINGULAR, "singular"),
+            (Column::F_MIN, "f_min_hz"),
+            (Column::ZETA_MIN, "zeta_min"),
+            (Column::DECAY_MIN, "decay_min_per_s"),
+            (Column::MIN_EIG, "min_eig"),
+            (Column::MARGIN, "margin"),
+            (Column::OVERDAMPED, "overdamped"),
+            (Column::XI_REQ, "xi_req_s"),
+        ];
+        for (c, n) in pairs {
+            assert_eq!(c.name(), n);
+        }
+        let coords: Vec<&str> = (0..6).filter_map(Column::coordinate).map(Column::name).collect();
+        assert_eq!(coords, ["x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"]);
+        assert!((0..6).filter_map(Column::coordinate).all(Column::is_coordinate));
+        assert_eq!(Column::every().filter(|c| c.is_coordinate()).count(), 6);
+        let default: Vec<Column> = Column::group(Group::Pose).chain(Column::group(Group::Default)).collect();
+        assert_eq!(default, DEFAULT_COLUMNS);
+    }
+}

@@ -1,0 +1,249 @@
+//! One platform in one frame → rows of a map: the front end of the sweep. It chooses the
+//! fast kernel (proportional damping, no per-mode column) or the full analysis, and cuts a
+//! sweep into the pieces and windows that the CLI and the Python module stream.
+
+use std::ops::Range;
+
+use super::columns::{Column, Group, ModeValues, Row, RowValues};
+use super::grid::{Grid, checked_pose};
+use crate::analysis::Analysis;
+use crate::error::{Error, Result};
+use crate::fast::Kernel;
+use crate::fast::driver::{Driver, WARM_BLOCK, locate_lanes};
+use crate::fast::lanes::MAX_LANES;
+use crate::frame::FrameChoice;
+use crate::platform::Platform;
+use crate::pose::Pose;
+
+/// Poses per piece: the unit of parallel work in a sweep (a whole number of warm-start
+/// blocks), small enough to balance threads, large enough that a task's overhead vanishes.
+pub const PIECE_POSES: u64 = 1024;
+
+/// Poses per window: a streamed sweep evaluates, encodes and writes windows in id order,
+/// so at most a few windows of rows are in memory at once.
+pub const WINDOW_POSES: u64 = 1 << 15;
+
+/// `ids` cut into the pieces of a sweep: consecutive, every piece but the first starting on
+/// a warm-start block boundary (so no pose is evaluated twice), each of about
+/// [`PIECE_POSES`] ids. Any cut gives the same rows; this one does the least work.
+pub fn pieces(ids: Range<u64>) -> impl Iterator<Item = Range<u64>> {
+    warm_pieces(ids, PIECE_POSES)
+}
+
+/// `ids` cut into consecutive pieces: every piece but the first starts on a multiple of
+/// [`WARM_BLOCK`], and each holds about `size` ids (rounded up to whole blocks), at least one.
+pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Range<u64>> {
+    let step = size.max(1).div_ceil(WARM_BLOCK) * WARM_BLOCK;
+    let mut lo = ids.start;
+    std::iter::from_fn(move || {
+        (lo < ids.end).then(|| {
+            // the next multiple of `step` above `lo` (a multiple of WARM_BLOCK too)
+            let hi = ids.end.min((lo / step + 1).saturating_mul(step));
+            let piece = lo..hi;
+            lo = hi;
+            piece
+        })
+    })
+}
+
+/// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
+///
+/// With proportional damping and no per-mode column requested it uses the fast kernel
+/// (extreme eigenvalues only); otherwise the full analysis ([`Platform::analyze`]). Both
+/// give the same numbers to 1e-10 (a test).
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    platform: Platform,
+    frame: FrameChoice,
+    kernel: Option<Kernel>,
+}
+
+impl Evaluator {
+    /// An evaluator for every column (`min_eig` in `frame`).
+    pub fn new(platform: Platform, frame: FrameChoice) -> Self {
+        Evaluator { platform, frame, kernel: None }
+    }
+
+    /// An evaluator for these columns: the fast kernel when it can serve them.
+    pub fn for_columns(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
+        let needs_modes = columns.iter().any(|c| c.group_of() == Group::Modes);
+        let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
+        Evaluator { platform, frame, kernel }
+    }
+
+    /// The platform.
+    pub fn platform(&self) -> &Platform {
+        &self.platform
+    }
+
+    /// The frame of `min_eig`.
+    pub fn frame(&self) -> FrameChoice {
+        self.frame
+    }
+
+    /// This evaluator running its lane code on the scalar instance (one pose per lane)
+    /// whatever the CPU has: for tests that the rows are the same bits on every
+    /// instruction set.
+    #[cfg(feature = "internals")]
+    pub fn with_scalar_lanes(mut self) -> Self {
+        if let Some(k) = &mut self.kernel {
+            k.arch = pulp::Arch::Scalar;
+        }
+        self
+    }
+
+    /// Whether the fast default-column kernel is in use.
+    pub fn is_fast(&self) -> bool {
+        self.kernel.is_some()
+    }
+
+    /// The row of one pose, evaluated on its own (cold: no warm start, see
+    /// [`Evaluator::evaluate_ids`]); its pose columns are [`Pose::coordinates`].
+    pub fn evaluate(&self, pose_id: u64, pose: &Pose) -> Result<Row> {
+        pose.validate()?;
+        self.row(pose_id, pose.coordinates(), pose)
+    }
+
+    /// The row of pose `id` of `grid`, on its own (cold), with the grid's coordinates.
+    pub fn evaluate_id(&self, grid: &Grid, id: u64) -> Result<Row> {
+        self.check_ids(grid, &(id..id + 1))?;
+        let coordinates = grid.coordinates(id);
+        self.row(id, coordinates, &checked_pose(id, &coordinates)?)
+    }
+
+    fn row(&self, pose_id: u64, coordinates: [f64; 6], pose: &Pose) -> Result<Row> {
+        if let Some(kernel) = &self.kernel {
+            return Driver { platform: &self.platform, kernel }.row(pose_id, coordinates, pose);
+        }
+        let (_, lengths, reachable) = locate_lanes(pulp::Scalar::new(), &self.platform, &[*pose; MAX_LANES]);
+        let row = Row { pose_id, coordinates, leg_lengths: lengths[0], reachable: reachable[0], values: None };
+        if !row.reachable {
+            return Ok(row);
+        }
+        Ok(Row { values: Some(row_values(&self.platform.analyze(pose, self.frame)?)), ..row })
+    }
+
+    fn check_ids(&self, grid: &Grid, ids: &Range<u64>) -> Result<()> {
+        if ids.end > grid.len() {
+            return Err(Error::invalid(
+                "pose ids",
+                format!("{}..{}", ids.start, ids.end),
+                format!("must lie in the grid's 0..{}", grid.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Append the rows of the pose ids `ids` of `grid` to `out`, in id order.
+    ///
+    /// With the fast kernel, consecutive poses are warm-started: the extreme-eigenvalue
+    /// iterations of a pose start next to the previous pose's eigenvalues (used only where
+    /// provably below the spectrum), which saves about half of their steps. So that the
+    /// rows depend on the pose id alone, never on how a sweep is split, the chains run
+    /// inside aligned blocks of 64 ids: the first pose of a block starts cold, and a pose
+    /// is warm-started from the previous id only if that id is in the same block, on the
+    /// same line of the grid (the previous value of its fastest-varying axis, not the wrap
+    /// to the next line), and was reachable and evaluated without error. A range that
+    /// starts inside a block first evaluates (and discards) the block's earlier poses.
+    /// The rows can therefore differ from [`Evaluator::evaluate_id`]'s in the last bits
+    /// (both agree with the full analysis to 1e-10, tested), and are bit-identical for any
+    /// split of an id range into calls. Without the fast kernel this is
+    /// [`Evaluator::evaluate_id`] per id.
+    ///
+    /// Errors as [`Evaluator::evaluate_id`]'s for an id of `ids` (then `out` is left as it
+    /// was), or if `ids` goes beyond the grid.
+    pub fn evaluate_ids(&self, grid: &Grid, ids: Range<u64>, out: &mut Vec<Row>) -> Result<()> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        self.check_ids(grid, &ids)?;
+        let before = out.len();
+        out.reserve((ids.end - ids.start) as usize);
+        let done = match &self.kernel {
+            None => ids.clone().try_for_each(|id| self.evaluate_id(grid, id).map(|row| out.push(row))),
+            Some(kernel) => {
+                out.resize(before + (ids.end - ids.start) as usize, placeholder_row());
+                Driver { platform: &self.platform, kernel }.grid_rows(grid, ids, &mut out[before..])
+            }
+        };
+        if done.is_err() {
+            out.truncate(before);
+        }
+        done
+    }
+
+    /// Append the rows of a table's poses to `out`: `coordinates` are the pose columns
+    /// (`x, y, z` m, `roll, pitch, yaw` deg, kept as given), pose ids `first_id`,
+    /// `first_id + 1`, …; each row is evaluated on its own (cold, no warm start), several
+    /// at a time in SIMD lanes, the same bits as one by one. On an error (the first
+    /// failing pose's, in order) `out` is left as it was.
+    pub fn evaluate_table(&self, first_id: u64, coordinates: &[[f64; 6]], out: &mut Vec<Row>) -> Result<()> {
+        let before = out.len();
+        let one = |id: u64, c: &[f64; 6]| self.row(id, *c, &checked_pose(id, c)?);
+        let done = match &self.kernel {
+            None => coordinates.iter().zip(first_id..).try_for_each(|(c, id)| one(id, c).map(|row| out.push(row))),
+            Some(kernel) => {
+                out.resize(before + coordinates.len(), placeholder_row());
+                Driver { platform: &self.platform, kernel }.table_rows(first_id, coordinates, &mut out[before..])
+            }
+        };
+        if done.is_err() {
+            out.truncate(before);
+            // one pose at a time, in order, for the first failing pose's error
+            let first = coordinates.iter().zip(first_id..).find_map(|(c, id)| one(id, c).err());
+            return Err(first.unwrap_or_else(|| done.unwrap_err()));
+        }
+        done
+    }
+}
+
+fn placeholder_row() -> Row {
+    Row { pose_id: 0, coordinates: [0.0; 6], leg_lengths: [0.0; 6], reachable: false, values: None }
+}
+
+/// The analysis columns of an [`Analysis`] (all of them, modes included).
+pub(crate) fn row_values(a: &Analysis) -> RowValues {
+    let pitches_m = std::array::from_fn(|i| {
+        crate::screw::screw_axis(&a.modes.screws.column(i).into_owned()).map_or(0.0, |ax| ax.pitch)
+    });
+    let f = a.modes.frequencies_hz();
+    RowValues {
+        singular: a.singular,
+        f_min_hz: f[0],
+        f_max_hz: f[5],
+        zeta_min: a.damped.zeta_min(),
+        decay_min_per_s: a.damped.decay_min_per_s,
+        min_eig: a.overdamping.min_eig,
+        margin: a.overdamping.margin,
+        overdamped: a.overdamping.overdamped,
+        xi_req_s: a.overdamping.xi_req_s,
+        modes: Some(Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warm_pieces_cover_the_ids_once_on_block_boundaries() {
+        for (start, end, size) in [(0, 0, 100), (0, 1, 1), (5, 6, 1000), (0, 1000, 100), (37, 10_000, 1), (63, 129, 64)]
+            .into_iter()
+            .chain((0..50).map(|i| (i * 37 % 211, 500 + i * 91, 1 + i * 13)))
+        {
+            let pieces: Vec<_> = warm_pieces(start..end, size).collect();
+            let mut next = start;
+            for (k, p) in pieces.iter().enumerate() {
+                assert_eq!(p.start, next, "{start}..{end} by {size}: {pieces:?}");
+                assert!(p.end > p.start);
+                if k > 0 {
+                    assert_eq!(p.start % WARM_BLOCK, 0, "{pieces:?}");
+                }
+                let blocks = size.div_ceil(WARM_BLOCK);
+                assert!(p.end - p.start <= blocks * WARM_BLOCK, "{pieces:?}");
+                next = p.end;
+            }
+            assert_eq!(next, end.max(start), "{start}..{end} by {size}");
+        }
+    }
+}
