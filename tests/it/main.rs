@@ -2,6 +2,7 @@
 //! quantity computed another way.
 
 mod common;
+mod docs;
 mod errors;
 mod frames;
 mod inertia;

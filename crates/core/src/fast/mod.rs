@@ -6,7 +6,8 @@
 //!
 //! - `mod.rs` (this file): the kernel proper, matrices to the default values.
 //! - `driver`: lanes of poses, warm-start chains, rows out.
-//! - `extreme`: extreme eigenvalues of the 6×6 matrices (tridiagonal + Laguerre), in lanes.
+//! - `tridiagonal`: the 6×6 matrices per lane, reduced to tridiagonal form.
+//! - `extreme`: their extreme eigenvalues (Laguerre from outside the spectrum), in lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
 //!
 //! What it exploits:
@@ -32,6 +33,7 @@ pub(crate) mod driver;
 #[cfg_attr(not(feature = "internals"), allow(unreachable_pub, dead_code))]
 pub(crate) mod extreme;
 pub(crate) mod lanes;
+pub(crate) mod tridiagonal;
 
 use pulp::{Scalar, Simd};
 
@@ -42,8 +44,9 @@ use crate::frame::FrameChoice;
 use crate::math::{Mat6, Vec3};
 use crate::platform::{Payload, Platform};
 use crate::pose::Pose;
-use extreme::{Lower, kernel_lanes, lane_matrix};
+use extreme::kernel_lanes;
 use lanes::{F, M, MAX_LANES};
+use tridiagonal::{Lower, lane_matrix};
 
 /// The default-column values of one reachable pose.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

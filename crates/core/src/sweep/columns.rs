@@ -3,6 +3,8 @@
 //! writers, the Python tables and the column list in the docs all read this table; adding a
 //! column is one entry here plus the computation that fills its [`RowValues`] field.
 
+use std::fmt::Write as _;
+
 use crate::error::{Error, Result};
 
 /// One row: a pose and its analysis. Analysis fields are `None` on unreachable poses.
@@ -151,9 +153,12 @@ pub struct ColumnDef {
     pub read: Read,
 }
 
+// the readers of one table: every float reader returns an Option, some never None
+#[allow(clippy::unnecessary_wraps)]
 fn coordinate<const I: usize>(r: &Row) -> Option<f64> {
     Some(r.coordinates[I])
 }
+#[allow(clippy::unnecessary_wraps)]
 fn leg<const I: usize>(r: &Row) -> Option<f64> {
     Some(r.leg_lengths[I])
 }
@@ -412,7 +417,7 @@ pub fn parse_columns(spec: &str) -> Result<Vec<Column>> {
 pub fn markdown_table(groups: &[Group]) -> String {
     let mut s = String::from("| column | unit | meaning |\n|---|---|---|\n");
     for c in Column::every().filter(|c| groups.contains(&c.group_of())) {
-        s.push_str(&format!("| `{}` | {} | {} |\n", c.name(), c.unit(), c.def().meaning));
+        let _ = writeln!(s, "| `{}` | {} | {} |", c.name(), c.unit(), c.def().meaning);
     }
     s
 }

@@ -106,7 +106,7 @@ impl Evaluator {
 
     /// The row of pose `id` of `grid`, on its own (cold), with the grid's coordinates.
     pub fn evaluate_id(&self, grid: &Grid, id: u64) -> Result<Row> {
-        self.check_ids(grid, &(id..id + 1))?;
+        Self::check_ids(grid, &(id..id + 1))?;
         let coordinates = grid.coordinates(id);
         self.row(id, coordinates, &checked_pose(id, &coordinates)?)
     }
@@ -123,7 +123,7 @@ impl Evaluator {
         Ok(Row { values: Some(row_values(&self.platform.analyze(pose, self.frame)?)), ..row })
     }
 
-    fn check_ids(&self, grid: &Grid, ids: &Range<u64>) -> Result<()> {
+    fn check_ids(grid: &Grid, ids: &Range<u64>) -> Result<()> {
         if ids.end > grid.len() {
             return Err(Error::invalid(
                 "pose ids",
@@ -156,7 +156,7 @@ impl Evaluator {
         if ids.is_empty() {
             return Ok(());
         }
-        self.check_ids(grid, &ids)?;
+        Self::check_ids(grid, &ids)?;
         let before = out.len();
         out.reserve((ids.end - ids.start) as usize);
         let done = match &self.kernel {
