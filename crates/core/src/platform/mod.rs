@@ -154,6 +154,18 @@ impl Platform {
 
     /// Validate and normalise a parsed platform file.
     pub fn from_file(f: PlatformFile) -> Result<Self> {
+        Self::from_file_home(f, home_pose)
+    }
+
+    /// The platform of a parsed platform file at the home pose `home` (m, rad) instead of
+    /// the file's `home` (not read): validated there, as [`Platform::new`] does.
+    pub fn from_file_at(f: PlatformFile, home: Pose) -> Result<Self> {
+        Self::from_file_home(f, |_| Ok(home))
+    }
+
+    /// The file's geometry, payload and legs, validated in that order, then the home pose
+    /// that `home` makes of the file's `[home]`.
+    fn from_file_home(f: PlatformFile, home: impl FnOnce(Option<HomeFile>) -> Result<Pose>) -> Result<Self> {
         let g = &f.geometry;
         let (a, b) = match (&g.base_joints, &g.platform_joints, &g.symmetric) {
             (None, None, Some(s)) => s.joints()?,
@@ -198,22 +210,7 @@ impl Platform {
             f.legs.length_min,
             f.legs.length_max,
         )?;
-        let home = match f.home {
-            None => Pose::default(),
-            Some(h) => {
-                for (i, v) in h.position.iter().chain(h.rpy_deg.iter()).enumerate() {
-                    finite(
-                        &format!(
-                            "home.{}",
-                            ["position[0]", "position[1]", "position[2]", "rpy_deg[0]", "rpy_deg[1]", "rpy_deg[2]"][i]
-                        ),
-                        *v,
-                    )?;
-                }
-                let [r, pi, y] = h.rpy_deg.map(f64::to_radians);
-                Pose::from_xyz_rpy(h.position[0], h.position[1], h.position[2], r, pi, y)
-            }
-        };
+        let home = home(f.home)?;
         Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)
     }
 
@@ -293,6 +290,22 @@ impl Default for Platform {
     }
 }
 
+/// The file's `[home]` (degrees) as a pose; the origin, level, when it has none.
+fn home_pose(h: Option<HomeFile>) -> Result<Pose> {
+    let Some(h) = h else { return Ok(Pose::default()) };
+    for (i, v) in h.position.iter().chain(h.rpy_deg.iter()).enumerate() {
+        finite(
+            &format!(
+                "home.{}",
+                ["position[0]", "position[1]", "position[2]", "rpy_deg[0]", "rpy_deg[1]", "rpy_deg[2]"][i]
+            ),
+            *v,
+        )?;
+    }
+    let [r, p, y] = h.rpy_deg.map(f64::to_radians);
+    Ok(Pose::from_xyz_rpy(h.position[0], h.position[1], h.position[2], r, p, y))
+}
+
 /// One line: `at line L, column C: message` (toml's own Display spans several lines).
 fn toml_message(src: &str, e: &toml::de::Error) -> String {
     let msg = e.message().trim().replace('\n', "; ");
@@ -321,5 +334,29 @@ fn per_leg(field: &str, v: &PerLeg) -> Result<[f64; 6]> {
         PerLeg::Each(xs) => {
             Err(Error::invalid(field, format!("{} values", xs.len()), "must be one number or exactly 6"))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `from_file_at` validates at the home given alone: a stroke that the file's own home
+    /// is outside of, a `[home]` that is not even finite.
+    #[test]
+    fn from_file_at_stands_at_the_home_given() {
+        let mut f = Platform::default_file();
+        (f.legs.length_min, f.legs.length_max) = (Some(0.9), Some(1.1));
+        let err = Platform::from_file(f.clone()).unwrap_err().to_string();
+        assert!(err.contains("outside its stroke"), "{err}");
+        f.home = Some(HomeFile { position: [0.0, 0.0, f64::NAN], rpy_deg: [0.0; 3] });
+        let home = Pose::from_xyz_rpy(0.0, 0.01, 1.0, 0.1, 0.0, -0.2);
+        let p = Platform::from_file_at(f, home).unwrap();
+        assert_eq!(p.home, home);
+        assert!(p.legs_at(&home).reachable());
+        let d = Platform::default();
+        assert_eq!(Platform::from_file_at(Platform::default_file(), d.home).unwrap(), d);
+        let err = Platform::from_file_at(Platform::default_file(), Pose::from_xyz_rpy(0.0, 0.0, 2.0, 0.0, 0.0, 0.0));
+        assert!(err.unwrap_err().to_string().contains("outside its stroke"));
     }
 }
