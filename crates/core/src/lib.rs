@@ -56,7 +56,7 @@ pub use screw::{ScrewAxis, reciprocal_product, screw_axis, skew};
 pub use sweep::{
     Axis, COLUMNS, Column, ColumnDef, ColumnType, DEFAULT_COLUMNS, Evaluator, Extreme, Grid, Group, METADATA_PREFIX,
     ModeValues, PIECE_POSES, Read, Row, RowValues, Shard, Source, Summary, Value, Verdict, WINDOW_POSES, fmt_pose,
-    markdown_table, metadata, parse_columns, pieces,
+    markdown_table, metadata, parse_columns, pieces, select_columns,
 };
 
 /// The fast kernel's parts, for the project's own tests, benches and profiling examples:

@@ -379,10 +379,14 @@ impl Column {
 /// and column names. The default columns are always written; the result is in canonical
 /// order without repeats.
 pub fn parse_columns(spec: &str) -> Result<Vec<Column>> {
+    let selected = select_columns(spec)?;
+    Ok(Column::every().filter(|c| DEFAULT_COLUMNS.contains(c) || selected.contains(c)).collect())
+}
+
+/// The columns a selection names (the syntax of [`parse_columns`]), without the default
+/// columns it does not name: in canonical order without repeats.
+pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
     let mut chosen = [false; COLUMNS.len()];
-    for c in DEFAULT_COLUMNS {
-        chosen[c.0 as usize] = true;
-    }
     for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let group = match item {
             "default" => Some(Group::Default),
@@ -438,6 +442,26 @@ mod tests {
                 _ => "",
             };
             assert!(c.name().ends_with(suffix), "{} in {}", c.name(), c.unit());
+        }
+    }
+
+    #[test]
+    fn a_selection_is_what_it_names_and_parse_adds_the_default_columns() {
+        let names = |cs: Vec<Column>| cs.into_iter().map(Column::name).collect::<Vec<_>>();
+        assert_eq!(names(select_columns("f2_hz, legs,l3_m,pose_id").unwrap())[..2], ["pose_id", "l1_m"]);
+        assert_eq!(select_columns("f2_hz, legs,l3_m").unwrap().len(), 7);
+        assert_eq!(names(select_columns("zeta_min,,x_m").unwrap()), ["x_m", "zeta_min"]);
+        assert_eq!(select_columns("default").unwrap(), Column::group(Group::Default).collect::<Vec<_>>());
+        assert_eq!(select_columns("all").unwrap(), Column::all());
+        assert!(select_columns("").unwrap().is_empty());
+        assert!(select_columns("legs,f7_hz").unwrap_err().to_string().contains("\"f7_hz\""));
+        for spec in ["", "legs", "f2_hz,zeta_min", "modes,legs", "all"] {
+            let parsed = parse_columns(spec).unwrap();
+            let selected = select_columns(spec).unwrap();
+            let want: Vec<Column> =
+                Column::every().filter(|c| DEFAULT_COLUMNS.contains(c) || selected.contains(c)).collect();
+            assert_eq!(parsed, want, "{spec}");
+            assert_eq!(parsed[..DEFAULT_COLUMNS.len()], DEFAULT_COLUMNS, "{spec}");
         }
     }
 
