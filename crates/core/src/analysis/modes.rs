@@ -29,6 +29,11 @@ impl HarmonicModes {
     pub fn frequencies_hz(&self) -> [f64; 6] {
         self.frequencies_rad_s.map(|w| w / std::f64::consts::TAU)
     }
+    /// Pitches `h = ω·v / ω·ω` of the screws, m/rad, in their order (`inf` for a pure
+    /// translation).
+    pub fn pitches(&self) -> [f64; 6] {
+        std::array::from_fn(|i| crate::screw::screw_axis(&self.screws.column(i).into_owned()).map_or(0.0, |a| a.pitch))
+    }
 }
 
 /// Solve `K s = μ² N s` with `N` positive definite: Cholesky `N = LLᵀ`, then the symmetric

@@ -203,9 +203,7 @@ fn placeholder_row() -> Row {
 
 /// The analysis columns of an [`Analysis`] (all of them, modes included).
 pub(crate) fn row_values(a: &Analysis) -> RowValues {
-    let pitches_m = std::array::from_fn(|i| {
-        crate::screw::screw_axis(&a.modes.screws.column(i).into_owned()).map_or(0.0, |ax| ax.pitch)
-    });
+    let pitches_m = a.modes.pitches();
     let f = a.modes.frequencies_hz();
     RowValues {
         singular: a.singular,
