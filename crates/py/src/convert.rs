@@ -1,4 +1,5 @@
-//! Arguments from Python (poses, frames, matrices, per-leg values) and results to numpy.
+//! Arguments from Python (poses, frames, matrices, per-leg values, platform dicts) and
+//! results to numpy.
 //! A bad value raises [`StewartError`] and a wrong type `TypeError`, with a message that
 //! names the argument and the value, in the core's format `field: reason (got value)`.
 
@@ -11,10 +12,10 @@ use numpy::{
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
-use stewart_vib::{Complex, Error, Frame, FrameChoice, Mat3, Mat6, Pose, Rot3, Vec3};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use stewart_vib::{AXES, Column, Complex, Error, Frame, FrameChoice, Mat3, Mat6, Pose, Rot3, Vec3};
 
-use crate::platform::PyPose;
+use crate::model::PyPose;
 
 pyo3::create_exception!(
     stewart_vib,
@@ -146,8 +147,6 @@ pub(crate) fn check_finite(field: &str, shape: &[usize], data: &[f64], names: Op
     Err(invalid(&format!("{field}[{at}]{label}"), data[k], "must be a finite number"))
 }
 
-/// The six pose entries, in order.
-pub(crate) const POSE_NAMES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
 const POSE_WHAT: &str = "a Pose or a sequence of 6 numbers x, y, z (m), roll, pitch, yaw (rad)";
 
 /// A pose: a [`PyPose`] or 6 numbers `x, y, z` (m), `roll, pitch, yaw` (rad).
@@ -164,13 +163,16 @@ pub(crate) fn pose_arg_array(obj: &Bound<'_, PyAny>) -> PyResult<(Pose, [f64; 6]
     if shape != [6] {
         return Err(invalid("pose", format!("shape {}", fmt_shape(&shape)), format!("must be {POSE_WHAT}")));
     }
-    check_finite("pose", &shape, &v, Some(&POSE_NAMES))?;
+    check_finite("pose", &shape, &v, Some(&AXES))?;
     let a = [v[0], v[1], v[2], v[3], v[4], v[5]];
     Ok((Pose::try_from_array(a).or_raise()?, a))
 }
 
-/// The sweep's pose columns (angles in degrees) and the API's names (angles in radians).
-pub(crate) const POSE_COLUMNS: [&str; 6] = ["x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"];
+/// The map's pose columns `x_m … yaw_deg` (angles in degrees), in the order of [`AXES`] (the
+/// API's names, angles in radians).
+fn pose_columns() -> [&'static str; 6] {
+    std::array::from_fn(|i| Column::coordinate(i).expect("six pose coordinates").name())
+}
 
 /// Poses as grid coordinates `x, y, z` (m), `roll, pitch, yaw` (deg), one per row.
 ///
@@ -180,15 +182,20 @@ pub(crate) const POSE_COLUMNS: [&str; 6] = ["x_m", "y_m", "z_m", "roll_deg", "pi
 /// (angles in degrees, whatever `degrees` says) or `x, y, z, roll, pitch, yaw` (radians, or
 /// degrees with `degrees`); other columns are ignored; anything else is refused.
 pub(crate) fn poses_arg(obj: &Bound<'_, PyAny>, degrees: bool) -> PyResult<Vec<[f64; 6]>> {
-    const WHAT: &str = "an (n, 6) float array, rows x, y, z (m), roll, pitch, yaw (rad, or deg with degrees=True), or a table with columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg or x, y, z, roll, pitch, yaw";
     if let Some(names) = table_column_names(obj)? {
         return poses_from_table(obj, &names, degrees);
     }
-    let (shape, v) = float_array(obj, "poses", WHAT)?;
+    let what = format!(
+        "an (n, 6) float array, rows x, y, z (m), roll, pitch, yaw (rad, or deg with degrees=True), or a table with columns {} or {}",
+        pose_columns().join(", "),
+        AXES.join(", ")
+    );
+    let what = what.as_str();
+    let (shape, v) = float_array(obj, "poses", what)?;
     if shape.len() != 2 || shape[1] != 6 {
-        return Err(invalid("poses", format!("shape {}", fmt_shape(&shape)), format!("must be {WHAT}")));
+        return Err(invalid("poses", format!("shape {}", fmt_shape(&shape)), format!("must be {what}")));
     }
-    check_finite("poses", &shape, &v, Some(&POSE_NAMES))?;
+    check_finite("poses", &shape, &v, Some(&AXES))?;
     let angle = |a: f64| if degrees { a } else { a.to_degrees() };
     Ok(v.chunks_exact(6).map(|r| [r[0], r[1], r[2], angle(r[3]), angle(r[4]), angle(r[5])]).collect())
 }
@@ -215,31 +222,35 @@ fn table_column_names<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Option<Vec<Bound
 
 fn poses_from_table(obj: &Bound<'_, PyAny>, names: &[Bound<'_, PyAny>], degrees: bool) -> PyResult<Vec<[f64; 6]>> {
     let has = |n: &str| names.iter().any(|k| k.extract::<String>().is_ok_and(|k| k == n));
-    let sweep_names = POSE_COLUMNS.iter().filter(|n| has(n)).count();
-    let api_names = POSE_NAMES.iter().filter(|n| has(n)).count();
+    let (map_names, api_names) = (pose_columns(), AXES);
+    let (map_list, api_list) = (map_names.join(", "), api_names.join(", "));
+    let map_found = map_names.iter().filter(|n| has(n)).count();
+    let api_found = api_names.iter().filter(|n| has(n)).count();
     let got = || {
         let shown: Vec<String> =
             names.iter().map(|k| k.repr().map_or_else(|_| "?".into(), |r| r.to_string())).collect();
         format!("a {} with columns [{}]", type_name(obj), shown.join(", "))
     };
-    let (columns, in_degrees) = match (sweep_names, api_names) {
-        (6, 0) => (POSE_COLUMNS, true),
-        (0, 6) => (POSE_NAMES, degrees),
+    let (columns, in_degrees) = match (map_found, api_found) {
+        (6, 0) => (map_names, true),
+        (0, 6) => (api_names, degrees),
         (6, _) | (_, 6) => {
             return Err(invalid(
                 "poses",
                 got(),
-                "must have either the columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg or x, y, z, roll, pitch, yaw, not both (which to read would be a guess)",
+                format!(
+                    "must have either the columns {map_list} or {api_list}, not both (which to read would be a guess)"
+                ),
             ));
         }
-        (s, a) => {
-            let closer = if s >= a { POSE_COLUMNS } else { POSE_NAMES };
+        (m, a) => {
+            let closer = if m >= a { map_names } else { api_names };
             let missing: Vec<&str> = closer.iter().copied().filter(|n| !has(n)).collect();
             return Err(invalid(
                 "poses",
                 got(),
                 format!(
-                    "a table is read by column name and must have the columns x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg (the sweep's: angles in degrees) or x, y, z, roll, pitch, yaw (angles in radians, or degrees with degrees=True); missing {}",
+                    "a table is read by column name and must have the columns {map_list} (the sweep's: angles in degrees) or {api_list} (angles in radians, or degrees with degrees=True); missing {}",
                     missing.join(", ")
                 ),
             ));
@@ -407,4 +418,51 @@ pub(crate) fn threads_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usi
 /// A string argument (`TypeError` naming the argument otherwise).
 pub(crate) fn str_arg(obj: &Bound<'_, PyAny>, field: &str, what: &str) -> PyResult<String> {
     obj.extract::<String>().map_err(|_| wrong_type(field, type_name(obj), format!("must be {what}")))
+}
+
+/// A Python value (dicts, lists, tuples, numbers, strings, None, numpy arrays and scalars)
+/// as JSON.
+pub(crate) fn to_json_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
+    use serde_json::Value;
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if obj.is_instance_of::<PyInt>() || obj.is_instance_of::<PyFloat>() {
+        let x: f64 = obj.extract()?;
+        return serde_json::Number::from_f64(x)
+            .map(Value::Number)
+            .ok_or_else(|| invalid(path, x, "must be a finite number"));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_owned()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut map = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String =
+                k.extract().map_err(|_| wrong_type(path, format!("key {}", type_name(&k)), "keys must be strings"))?;
+            let sub = if path == "platform dict" { key.clone() } else { format!("{path}.{key}") };
+            map.insert(key, to_json_value(&v, &sub)?);
+        }
+        return Ok(Value::Object(map));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
+        return items.iter().enumerate().map(|(i, v)| to_json_value(v, &format!("{path}[{i}]"))).collect();
+    }
+    // numpy arrays and scalars
+    if let Ok(tolist) = obj.getattr("tolist")
+        && let Ok(v) = tolist.call0()
+    {
+        return to_json_value(&v, path);
+    }
+    Err(wrong_type(path, type_name(obj), "must be a dict, list, number, string or None"))
+}
+
+/// `None` or the number, as Python prints them.
+pub(crate) fn py_opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "None".into(), |v| format!("{v:?}"))
 }

@@ -10,6 +10,7 @@
 //! `stewart_vib.StewartError`, a `ValueError`.
 
 mod convert;
+mod model;
 mod platform;
 mod results;
 mod table;
@@ -24,9 +25,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("StewartError", m.py().get_type::<StewartError>())?;
     m.add_class::<platform::PyPlatform>()?;
-    m.add_class::<platform::PyPose>()?;
-    m.add_class::<platform::PyPayload>()?;
-    m.add_class::<platform::PyLegs>()?;
+    m.add_class::<model::PyPose>()?;
+    m.add_class::<model::PyPayload>()?;
+    m.add_class::<model::PyLegs>()?;
     m.add_class::<results::PyModes>()?;
     m.add_class::<results::PyOverdamping>()?;
     m.add_class::<results::PyEigenstiffnesses>()?;

@@ -1,206 +1,19 @@
-//! `Platform`, `Pose`, `Payload`, `Legs`: the model and the per-pose methods.
+//! `Platform`: the model, its per-pose methods, `evaluate` and `sweep`.
 
 use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use stewart_vib::{FrameChoice, Legs, Mat3, Payload, Platform, PlatformFile, Pose, Symmetric, Vec3};
+use pyo3::types::{PyBool, PyDict, PyInt};
+use stewart_vib::{FrameChoice, GeometryFile, LegState, Matrices, PerLeg, Platform, PlatformFile, Pose, SymmetricFile};
 
 use crate::convert::{
-    OrRaise, fixed_array, frame_arg, frame_out, guarded, invalid, mat3_out, mat6_out, per_leg_arg, points_out,
-    pose_arg, pose_arg_array, threads_arg, type_name, vec_out, wrong_type,
+    OrRaise, fixed_array, frame_arg, frame_out, guarded, invalid, mat6_out, per_leg_arg, points_out, pose_arg,
+    pose_arg_array, py_opt, threads_arg, to_json_value, type_name, vec_out, wrong_type,
 };
+use crate::model::{PyLegs, PyPayload, PyPose};
 use crate::results::{Origin, PyAnalysis, PyModes, PyOverdamping};
 use crate::table;
-
-/// A pose of the moving platform: position `x, y, z` (m) of the platform frame's origin in the
-/// base frame and orientation `roll, pitch, yaw` (rad), `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
-#[pyclass(name = "Pose", module = "stewart_vib", frozen)]
-#[derive(Clone)]
-pub struct PyPose {
-    pub(crate) pose: Pose,
-    pub(crate) array: [f64; 6],
-}
-
-impl PyPose {
-    pub(crate) fn from_core(pose: Pose) -> Self {
-        PyPose { array: pose.to_array(), pose }
-    }
-}
-
-#[pymethods]
-impl PyPose {
-    #[new]
-    #[pyo3(signature = (x = 0.0, y = 0.0, z = 0.0, roll = 0.0, pitch = 0.0, yaw = 0.0))]
-    fn new(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> PyResult<Self> {
-        let array = [x, y, z, roll, pitch, yaw];
-        Ok(PyPose { pose: Pose::try_from_array(array).or_raise()?, array })
-    }
-
-    /// A pose from 6 numbers `x, y, z` (m), `roll, pitch, yaw` (rad), or a `Pose`.
-    #[staticmethod]
-    fn from_array(a: &Bound<'_, PyAny>) -> PyResult<Self> {
-        if let Ok(p) = a.cast::<PyPose>() {
-            return Ok(p.get().clone());
-        }
-        let pose = pose_arg(a)?;
-        let v = fixed_array(a, "pose", &[6], "6 numbers")?;
-        Ok(PyPose { pose, array: [v[0], v[1], v[2], v[3], v[4], v[5]] })
-    }
-
-    /// `[x, y, z, roll, pitch, yaw]` (m, rad) as given.
-    fn to_array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.array)
-    }
-
-    #[getter]
-    fn x(&self) -> f64 {
-        self.array[0]
-    }
-    #[getter]
-    fn y(&self) -> f64 {
-        self.array[1]
-    }
-    #[getter]
-    fn z(&self) -> f64 {
-        self.array[2]
-    }
-    #[getter]
-    fn roll(&self) -> f64 {
-        self.array[3]
-    }
-    #[getter]
-    fn pitch(&self) -> f64 {
-        self.array[4]
-    }
-    #[getter]
-    fn yaw(&self) -> f64 {
-        self.array[5]
-    }
-
-    /// Origin of the platform frame in the base frame, m, shape (3,).
-    #[getter]
-    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.pose.position.as_slice())
-    }
-
-    /// `R = Rz(yaw)·Ry(pitch)·Rx(roll)`, shape (3, 3): columns are the platform axes in the
-    /// base frame.
-    #[getter]
-    fn rotation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3_out(py, self.pose.rotation.matrix())
-    }
-
-    /// The 4×4 homogeneous matrix `[[R, p], [0, 1]]` (the platform frame in the base frame).
-    #[getter]
-    fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        frame_out(py, &stewart_vib::Frame::new(self.pose.rotation, self.pose.position))
-    }
-
-    fn __repr__(&self) -> String {
-        let [x, y, z, r, p, w] = self.array;
-        format!("Pose(x={x}, y={y}, z={z}, roll={r}, pitch={p}, yaw={w})")
-    }
-
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other.cast::<PyPose>().is_ok_and(|o| o.get().array == self.array)
-    }
-
-    fn __hash__(&self) -> u64 {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        for v in self.array {
-            v.to_bits().hash(&mut h);
-        }
-        h.finish()
-    }
-
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let cls = slf.get_type().into_any();
-        let args = PyTuple::new(slf.py(), slf.get().array)?;
-        Ok((cls, args))
-    }
-}
-
-/// The moving platform with what it carries (read-only).
-#[pyclass(name = "Payload", module = "stewart_vib", frozen)]
-pub struct PyPayload(Payload);
-
-#[pymethods]
-impl PyPayload {
-    /// kg.
-    #[getter]
-    fn mass(&self) -> f64 {
-        self.0.mass
-    }
-    /// Centre of mass in the platform frame, m, shape (3,).
-    #[getter]
-    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.0.com.as_slice())
-    }
-    /// Inertia about the centre of mass in platform axes, kg m², shape (3, 3).
-    #[getter]
-    fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3_out(py, &self.0.inertia)
-    }
-    /// Principal moments about the centre of mass, ascending, kg m², shape (3,).
-    #[getter]
-    fn principal_moments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.0.principal_moments().as_slice())
-    }
-    /// Principal axes as columns (platform axes), in the order of `principal_moments`,
-    /// right-handed, shape (3, 3).
-    #[getter]
-    fn principal_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3_out(py, self.0.principal_axes().matrix())
-    }
-    fn __repr__(&self) -> String {
-        format!("Payload(mass={}, com={:?})", self.0.mass, self.0.com.as_slice())
-    }
-}
-
-/// Leg stiffness, damping and stroke (read-only).
-#[pyclass(name = "Legs", module = "stewart_vib", frozen)]
-pub struct PyLegs(Legs);
-
-#[pymethods]
-impl PyLegs {
-    /// Axial stiffness `kᵢ` of each leg, N/m, shape (6,).
-    #[getter]
-    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.0.stiffness)
-    }
-    /// Viscous damping `δᵢ` of each leg, N s/m, shape (6,).
-    #[getter]
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.0.damping)
-    }
-    /// Shortest allowed leg length, m, or None.
-    #[getter]
-    fn length_min(&self) -> Option<f64> {
-        self.0.length_min
-    }
-    /// Longest allowed leg length, m, or None.
-    #[getter]
-    fn length_max(&self) -> Option<f64> {
-        self.0.length_max
-    }
-    /// `ξ = δ/k` (s) when equal for every leg (proportional damping `D = ξK`), else None.
-    #[getter]
-    fn proportional_xi(&self) -> Option<f64> {
-        self.0.proportional_xi()
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "Legs(stiffness={:?}, damping={:?}, length_min={}, length_max={})",
-            self.0.stiffness,
-            self.0.damping,
-            py_opt(self.0.length_min),
-            py_opt(self.0.length_max)
-        )
-    }
-}
 
 /// A Stewart platform: six legs `aᵢ → bᵢ` (spring-dashpots), a rigid payload, a home pose.
 ///
@@ -215,26 +28,25 @@ pub struct PyPlatform {
     pub(crate) inner: Platform,
 }
 
-impl PyPlatform {
-    fn legs_and_frame(
-        &self,
-        pose: &Bound<'_, PyAny>,
-        frame: Option<&Bound<'_, PyAny>>,
-        check_stroke: bool,
-    ) -> PyResult<(Pose, stewart_vib::LegState, stewart_vib::Frame)> {
-        let (pose, array) = pose_arg_array(pose)?;
-        let frame = frame_arg(frame, FrameChoice::Com)?;
-        let legs = self.inner.legs_at(&pose);
-        if check_stroke {
-            check_reachable(&self.inner, &legs, &array)?;
-        }
-        Ok((pose, legs, frame.resolve(&pose, &self.inner.payload)))
+/// The arguments of a per-pose method: the pose (and its 6 numbers as given) and the frame,
+/// converted, with the stroke rule applied (see [`check_reachable`]).
+fn per_pose_args(
+    p: &Platform,
+    pose: &Bound<'_, PyAny>,
+    frame: Option<&Bound<'_, PyAny>>,
+    check_stroke: bool,
+) -> PyResult<(Pose, [f64; 6], FrameChoice)> {
+    let (pose, array) = pose_arg_array(pose)?;
+    let frame = frame_arg(frame, FrameChoice::Com)?;
+    if check_stroke {
+        check_reachable(p, &p.legs_at(&pose), &array)?;
     }
+    Ok((pose, array, frame))
 }
 
 /// The one rule of the per-pose methods: a pose with a leg outside its stroke (where the
 /// sweep writes nulls) raises, unless `check_stroke=False`.
-fn check_reachable(p: &Platform, legs: &stewart_vib::LegState, pose: &[f64; 6]) -> PyResult<()> {
+fn check_reachable(p: &Platform, legs: &LegState, pose: &[f64; 6]) -> PyResult<()> {
     let Some(i) = legs.in_stroke.iter().position(|&ok| !ok) else { return Ok(()) };
     let stroke = format!("[{}, {}]", py_opt(p.legs.length_min), py_opt(p.legs.length_max));
     Err(invalid(
@@ -248,22 +60,31 @@ fn check_reachable(p: &Platform, legs: &stewart_vib::LegState, pose: &[f64; 6]) 
     ))
 }
 
-/// The analysis of one pose by the per-pose rule (see [`check_reachable`]), and what
-/// pickling its result needs to rebuild it.
+/// The analysis of one pose by the per-pose rule, and what pickling its result needs to
+/// rebuild it.
 pub(crate) fn analyze_pose(
     slf: &Bound<'_, PyPlatform>,
     pose: &Bound<'_, PyAny>,
     frame: Option<&Bound<'_, PyAny>>,
     check_stroke: bool,
 ) -> PyResult<(stewart_vib::Analysis, Origin)> {
-    let (pose, array) = pose_arg_array(pose)?;
-    let frame = frame_arg(frame, FrameChoice::Com)?;
     let inner = &slf.get().inner;
-    if check_stroke {
-        check_reachable(inner, &inner.legs_at(&pose), &array)?;
-    }
+    let (pose, array, frame) = per_pose_args(inner, pose, frame, check_stroke)?;
     let analysis = guarded("analyze", || inner.analyze(&pose, frame))?;
     Ok((analysis, Origin { platform: slf.clone().unbind(), pose: array, frame, check_stroke }))
+}
+
+impl PyPlatform {
+    /// `K`, `D`, `N`, the leg wrenches and the frame at a pose, by the per-pose rule.
+    fn matrices(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        frame: Option<&Bound<'_, PyAny>>,
+        check_stroke: bool,
+    ) -> PyResult<Matrices> {
+        let (pose, _, frame) = per_pose_args(&self.inner, pose, frame, check_stroke)?;
+        guarded("matrices", || self.inner.matrices(&pose, frame))
+    }
 }
 
 #[pymethods]
@@ -332,31 +153,38 @@ impl PyPlatform {
                 return Err(invalid(field, v, "must be in [0, 2π/3) rad"));
             }
         }
-        let (a, b) = Symmetric {
-            base_radius,
-            platform_radius,
-            base_gap_deg: base_gap.to_degrees(),
-            platform_gap_deg: platform_gap.to_degrees(),
+        let mut file = Platform::default_file();
+        file.name = Some(name.to_owned());
+        file.geometry = GeometryFile {
+            symmetric: Some(SymmetricFile {
+                base_radius,
+                platform_radius,
+                base_gap_deg: base_gap.to_degrees(),
+                platform_gap_deg: platform_gap.to_degrees(),
+            }),
+            ..GeometryFile::default()
+        };
+        file.payload.mass = mass;
+        if let Some(c) = com {
+            let v = fixed_array(c, "com", &[3], "3 numbers (m, platform frame)")?;
+            file.payload.com = [v[0], v[1], v[2]];
         }
-        .joints()
-        .or_raise()?;
-        let com = match com {
-            Some(c) => Vec3::from_column_slice(&fixed_array(c, "com", &[3], "3 numbers (m, platform frame)")?),
-            None => Vec3::new(0.0, 0.0, 0.05),
+        if let Some(i) = inertia {
+            let v = fixed_array(i, "inertia", &[3, 3], "a 3×3 array (kg m², about the centre of mass)")?;
+            file.payload.inertia = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
+        }
+        if let Some(k) = stiffness {
+            file.legs.stiffness = PerLeg::Each(per_leg_arg(k, "stiffness")?.to_vec());
+        }
+        if let Some(d) = damping {
+            file.legs.damping = PerLeg::Each(per_leg_arg(d, "damping")?.to_vec());
+        }
+        (file.legs.length_min, file.legs.length_max) = (length_min, length_max);
+        let inner = match home {
+            None => Platform::from_file(file),
+            Some(h) => Platform::from_file_at(file, pose_arg(h)?),
         };
-        let inertia = match inertia {
-            Some(i) => {
-                let v = fixed_array(i, "inertia", &[3, 3], "a 3×3 array (kg m², about the centre of mass)")?;
-                Mat3::from_fn(|r, c| v[3 * r + c])
-            }
-            None => Mat3::from_diagonal(&Vec3::new(2.0, 2.0, 3.5)),
-        };
-        let stiffness = stiffness.map_or(Ok([2.0e7; 6]), |s| per_leg_arg(s, "stiffness"))?;
-        let damping = damping.map_or(Ok([8.0e4; 6]), |s| per_leg_arg(s, "damping"))?;
-        let home = home.map_or(Ok(Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)), pose_arg)?;
-        let payload = Payload::new(mass, com, inertia).or_raise()?;
-        let legs = Legs::new(stiffness, damping, length_min, length_max).or_raise()?;
-        Ok(PyPlatform { inner: Platform::new(name, a, b, payload, legs, home).or_raise()? })
+        Ok(PyPlatform { inner: inner.or_raise()? })
     }
 
     /// The normalised platform file as compact JSON (explicit joints, six values per leg).
@@ -420,8 +248,7 @@ impl PyPlatform {
         frame: Option<&Bound<'py, PyAny>>,
         check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
-        Ok(mat6_out(py, &(f.twist_to_base().transpose() * legs.wrenches)))
+        Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.wrenches))
     }
 
     /// Stiffness `K = Σ kᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6), acting on
@@ -434,8 +261,7 @@ impl PyPlatform {
         frame: Option<&Bound<'py, PyAny>>,
         check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
-        Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.stiffness_base(&legs))))
+        Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.stiffness))
     }
 
     /// Damping `D = Σ δᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6).
@@ -447,8 +273,7 @@ impl PyPlatform {
         frame: Option<&Bound<'py, PyAny>>,
         check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, legs, f) = self.legs_and_frame(pose, frame, check_stroke)?;
-        Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.damping_base(&legs))))
+        Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.damping))
     }
 
     /// Inertia `N = [[I_o, mC], [mCᵀ, m I]]` about the frame's origin at a pose, in `frame`
@@ -461,8 +286,7 @@ impl PyPlatform {
         frame: Option<&Bound<'py, PyAny>>,
         check_stroke: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (pose, _, f) = self.legs_and_frame(pose, frame, check_stroke)?;
-        Ok(mat6_out(py, &f.matrix_from_base_frame(&self.inner.payload.inertia_base(&pose))))
+        Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.inertia))
     }
 
     /// The 4×4 homogeneous matrix of a frame at a pose (its axes and origin in the base
@@ -474,8 +298,7 @@ impl PyPlatform {
         pose: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (_, _, f) = self.legs_and_frame(pose, frame, false)?;
-        Ok(frame_out(py, &f))
+        Ok(frame_out(py, &self.matrices(pose, frame, false)?.frame))
     }
 
     /// Harmonic screws (`K s = μ² N s`) and the 12 damped eigenvalues at a pose. The screws
@@ -612,51 +435,4 @@ fn grid_arg(grid: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         || Ok(String::new()),
         |g| crate::convert::str_arg(g, "grid", "a grid spec such as \"x=-0.1:0.1:41,yaw=-10:10:5\""),
     )
-}
-
-/// `None` or the number, as Python prints them.
-pub(crate) fn py_opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "None".into(), |v| format!("{v:?}"))
-}
-
-/// A Python value (dicts, lists, tuples, numbers, strings, None, numpy arrays and scalars)
-/// as JSON.
-fn to_json_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
-    use serde_json::Value;
-    if obj.is_none() {
-        return Ok(Value::Null);
-    }
-    if let Ok(b) = obj.cast::<PyBool>() {
-        return Ok(Value::Bool(b.is_true()));
-    }
-    if obj.is_instance_of::<PyInt>() || obj.is_instance_of::<PyFloat>() {
-        let x: f64 = obj.extract()?;
-        return serde_json::Number::from_f64(x)
-            .map(Value::Number)
-            .ok_or_else(|| invalid(path, x, "must be a finite number"));
-    }
-    if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(Value::String(s.to_str()?.to_owned()));
-    }
-    if let Ok(d) = obj.cast::<PyDict>() {
-        let mut map = serde_json::Map::new();
-        for (k, v) in d.iter() {
-            let key: String =
-                k.extract().map_err(|_| wrong_type(path, format!("key {}", type_name(&k)), "keys must be strings"))?;
-            let sub = if path == "platform dict" { key.clone() } else { format!("{path}.{key}") };
-            map.insert(key, to_json_value(&v, &sub)?);
-        }
-        return Ok(Value::Object(map));
-    }
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
-        return items.iter().enumerate().map(|(i, v)| to_json_value(v, &format!("{path}[{i}]"))).collect();
-    }
-    // numpy arrays and scalars
-    if let Ok(tolist) = obj.getattr("tolist")
-        && let Ok(v) = tolist.call0()
-    {
-        return to_json_value(&v, path);
-    }
-    Err(wrong_type(path, type_name(obj), "must be a dict, list, number, string or None"))
 }

@@ -3,10 +3,12 @@
 use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use stewart_vib::{Analysis, DampedModes, Eigenstiffnesses, FrameChoice, HarmonicModes, Overdamping, screw_axis};
+use stewart_vib::{Analysis, DampedModes, Eigenstiffnesses, FrameChoice, HarmonicModes, Overdamping};
 
+use crate::convert::py_opt;
 use crate::convert::{complex_out, frame_out, guarded, mat6_arg, mat6_out, vec_out};
-use crate::platform::{PyPlatform, PyPose, analyze_pose, py_opt};
+use crate::model::PyPose;
+use crate::platform::{PyPlatform, analyze_pose};
 
 /// How a per-pose result was made: what pickling it needs to make it again (the analysis
 /// is deterministic, so the rebuilt result has the same bits).
@@ -94,9 +96,7 @@ impl PyModes {
     /// shape (6,).
     #[getter]
     fn pitches<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let h: Vec<f64> =
-            (0..6).map(|i| screw_axis(&self.harmonic.screws.column(i).into_owned()).map_or(0.0, |a| a.pitch)).collect();
-        vec_out(py, &h)
+        vec_out(py, &self.harmonic.pitches())
     }
     /// The 12 damped eigenvalues `λ`, sorted by real then imaginary part, 1/s, complex128,
     /// shape (12,).
@@ -163,7 +163,7 @@ impl PyOverdamping {
     /// None at a singular pose (the sweep's column `xi_req_s`).
     #[getter]
     fn xi_req_s(&self) -> Option<f64> {
-        self.0.xi_required_s
+        self.0.xi_req_s
     }
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         self.1.reduce(py, "overdamping")
@@ -174,7 +174,7 @@ impl PyOverdamping {
             py_opt(self.0.min_eig),
             py_opt(self.0.margin),
             py_bool(self.0.overdamped),
-            py_opt(self.0.xi_required_s)
+            py_opt(self.0.xi_req_s)
         )
     }
 }

@@ -12,15 +12,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rayon::prelude::*;
 use stewart_vib::{
-    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, Row, Shard, Value, parse_columns,
-    warm_pieces,
+    Column, ColumnType, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Group, PIECE_POSES, Platform, Row, Shard,
+    Source, Value, WINDOW_POSES, pieces, select_columns,
 };
 
-use crate::convert::{StewartError, guard, invalid, type_name, wrong_type};
+use crate::convert::{OrRaise, StewartError, guard, invalid, type_name, wrong_type};
 use crate::platform::PyPlatform;
-
-/// Poses evaluated per release of the interpreter: between windows `Ctrl-C` is checked.
-const WINDOW: usize = 1 << 15;
 
 /// The largest result one call returns in memory; larger grids go in shards or to the CLI.
 const MAX_ROWS: u64 = 50_000_000;
@@ -117,18 +114,8 @@ fn columns_arg(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Column>> {
     } else {
         return Err(wrong_type("columns", type_name(c), WHAT));
     };
-    let mut chosen: Vec<Column> = DEFAULT_COLUMNS[..7].to_vec();
-    for item in items.iter().flat_map(|s| s.split(',')).map(str::trim).filter(|s| !s.is_empty()) {
-        // the core's parser adds the default columns to every selection: keep only what
-        // the item names
-        let named = parse_columns(item).map_err(|e| StewartError::new_err(e.to_string()))?;
-        if item == "default" || item == "all" {
-            chosen.extend(named);
-        } else {
-            chosen.extend(named.into_iter().filter(|c| !DEFAULT_COLUMNS.contains(c) || c.name() == item));
-        }
-    }
-    Ok(Column::all().into_iter().filter(|c| chosen.contains(c)).collect())
+    let selected = select_columns(&items.join(",")).or_raise()?;
+    Ok(Column::all().into_iter().filter(|c| c.group_of() == Group::Pose || selected.contains(c)).collect())
 }
 
 /// `None` → the whole grid; `"K/N"` or `(K, N)`, 1-based.
@@ -145,15 +132,12 @@ fn shard_arg(shard: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
             "must be \"K/N\" or (K, N)",
         ));
     };
-    spec.parse::<Shard>().map_err(|e| StewartError::new_err(e.to_string()))
+    spec.parse::<Shard>().or_raise()
 }
 
 /// `rows(i..j)`: the rows of result rows `i..j` in order, in pieces, evaluated in parallel
 /// in the current pool.
 type Rows<'a> = dyn Fn(std::ops::Range<usize>) -> stewart_vib::Result<Vec<Vec<Row>>> + Sync + 'a;
-
-/// Grid ids per parallel task of `sweep`, as the CLI's (the rows do not depend on it).
-const PIECE: u64 = 1024;
 
 /// `progress=`: reported after every window of poses, with the interpreter attached.
 pub(crate) enum Progress<'py> {
@@ -240,10 +224,11 @@ fn run_windows<'py>(
         ),
     };
     // reserve a few windows, not `n`: an interrupted sweep of a large grid stays small
-    let mut table = Table::new(columns, n.min(8 * WINDOW));
+    let window = WINDOW_POSES as usize;
+    let mut table = Table::new(columns, n.min(8 * window));
     let mut start = 0;
     while start < n {
-        let end = (start + WINDOW).min(n);
+        let end = (start + window).min(n);
         let table = &mut table;
         let pool = &pool;
         py.detach(move || {
@@ -298,28 +283,20 @@ pub(crate) fn evaluate<'py>(
     let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
     // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
     // at a time in SIMD lanes
+    let piece = PIECE_POSES as usize;
     let rows = |range: std::ops::Range<usize>| {
         poses[range.clone()]
-            .par_chunks(PIECE as usize)
+            .par_chunks(piece)
             .enumerate()
             .map(|(k, coordinates)| {
                 let mut out = Vec::with_capacity(coordinates.len());
-                let first = (range.start + k * PIECE as usize) as u64;
-                evaluator.evaluate_poses(first, coordinates, &mut out).map(|()| out)
+                let first = (range.start + k * piece) as u64;
+                evaluator.evaluate_table(first, coordinates, &mut out).map(|()| out)
             })
             .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
     let table = run(py, poses.len(), &rows, &columns, threads, &progress)?;
-    let version = env!("CARGO_PKG_VERSION");
-    let names: Vec<String> = columns.iter().map(Column::name).collect();
-    let metadata = [
-        ("stewart_vib.version", version.to_owned()),
-        ("stewart_vib.tool", format!("stewart_vib (Python) {version}")),
-        ("stewart_vib.platform", platform.to_json()),
-        ("stewart_vib.frame", frame.name().to_owned()),
-        ("stewart_vib.columns", names.join(",")),
-    ];
-    result(slf, table, metadata.into_iter().map(|(k, v)| (k.to_owned(), v)).collect())
+    result(slf, table, stewart_vib::metadata(TOOL, platform, frame, &columns, Source::Table))
 }
 
 /// `sweep(grid, shard)`: the CLI's grid and shard semantics.
@@ -336,12 +313,7 @@ pub(crate) fn sweep<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = slf.py();
     let platform = &slf.get().inner;
-    let grid = grid_spec;
-    let shard = shard_obj;
-    let columns = columns_arg(columns_obj)?;
-    let shard = shard_arg(shard)?;
-    let grid = Grid::parse(grid, &platform.home).map_err(|e| StewartError::new_err(e.to_string()))?;
-    let ids = shard.range(grid.len());
+    let Sweep { grid, shard, ids, columns } = Sweep::new(platform, grid_spec, shard_obj, columns_obj)?;
     let n = ids.end - ids.start;
     if n > MAX_ROWS {
         return Err(invalid(
@@ -369,7 +341,7 @@ pub(crate) fn sweep<'py>(
     // for bit whatever the windows and threads
     let first = ids.start;
     let rows = |range: std::ops::Range<usize>| {
-        let pieces: Vec<_> = warm_pieces(first + range.start as u64..first + range.end as u64, PIECE).collect();
+        let pieces: Vec<_> = pieces(first + range.start as u64..first + range.end as u64).collect();
         pieces
             .into_par_iter()
             .map(|piece| {
@@ -379,7 +351,35 @@ pub(crate) fn sweep<'py>(
             .collect()
     };
     let table = run(py, n as usize, &rows, &columns, threads, &progress)?;
-    result(slf, table, metadata(platform, grid_spec, shard_obj, frame, columns_obj)?)
+    let source = Source::Grid { grid: &grid, shard, ids: &ids };
+    result(slf, table, stewart_vib::metadata(TOOL, platform, frame, &columns, source))
+}
+
+/// The `tool` of the metadata (the core appends its version).
+const TOOL: &str = "stewart_vib (Python)";
+
+/// What `sweep` and `sweep_metadata` take: the grid (unnamed axes at `platform`'s home), the
+/// shard and its pose ids, the columns.
+struct Sweep {
+    grid: Grid,
+    shard: Shard,
+    ids: std::ops::Range<u64>,
+    columns: Vec<Column>,
+}
+
+impl Sweep {
+    fn new(
+        platform: &Platform,
+        grid: &str,
+        shard: Option<&Bound<'_, PyAny>>,
+        columns: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let columns = columns_arg(columns)?;
+        let shard = shard_arg(shard)?;
+        let grid = Grid::parse(grid, &platform.home).or_raise()?;
+        let ids = shard.range(grid.len());
+        Ok(Sweep { grid, shard, ids, columns })
+    }
 }
 
 /// The key-value metadata of a sweep, with the CLI's keys (`stewart_vib.*`): what
@@ -391,34 +391,15 @@ pub(crate) fn metadata(
     frame: FrameChoice,
     columns: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<(String, String)>> {
-    let columns = columns_arg(columns)?;
-    let shard = shard_arg(shard)?;
-    let grid = Grid::parse(grid, &platform.home).map_err(|e| StewartError::new_err(e.to_string()))?;
-    let ids = shard.range(grid.len());
-    let names: Vec<String> = columns.iter().map(Column::name).collect();
-    let version = env!("CARGO_PKG_VERSION");
-    Ok([
-        ("stewart_vib.version", version.to_owned()),
-        ("stewart_vib.tool", format!("stewart_vib (Python) {version}")),
-        ("stewart_vib.platform", platform.to_json()),
-        ("stewart_vib.grid", grid.to_string()),
-        ("stewart_vib.grid_spec", grid.spec().to_owned()),
-        ("stewart_vib.grid_poses", grid.len().to_string()),
-        ("stewart_vib.frame", frame.name().to_owned()),
-        ("stewart_vib.shard", shard.to_string()),
-        ("stewart_vib.pose_ids", format!("{}..{}", ids.start, ids.end)),
-        ("stewart_vib.columns", names.join(",")),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_owned(), v))
-    .collect())
+    let Sweep { grid, shard, ids, columns } = Sweep::new(platform, grid, shard, columns)?;
+    Ok(stewart_vib::metadata(TOOL, platform, frame, &columns, Source::Grid { grid: &grid, shard, ids: &ids }))
 }
 
 /// `(name, dtype, nullable)` of each column of a selection (`None` = the default columns),
 /// in output order; dtype is `"uint64"`, `"float64"` or `"bool"`.
 #[pyfunction]
 #[pyo3(signature = (columns = None))]
-pub(crate) fn column_info(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(String, &'static str, bool)>> {
+pub(crate) fn column_info(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(&'static str, &'static str, bool)>> {
     Ok(columns_arg(columns)?
         .into_iter()
         .map(|c| {
@@ -432,34 +413,15 @@ pub(crate) fn column_info(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(S
         .collect())
 }
 
-/// The unit of a column, as the CLI's README lists it (`""`: dimensionless or a count).
-fn unit(c: Column) -> &'static str {
-    match c {
-        Column::PoseId
-        | Column::Reachable
-        | Column::Singular
-        | Column::ZetaMin
-        | Column::Margin
-        | Column::Overdamped
-        | Column::Zeta(_) => "",
-        Column::Coord(0..=2) | Column::Leg(_) => "m",
-        Column::Coord(_) => "deg",
-        Column::FMin | Column::FMax | Column::Freq(_) => "Hz",
-        Column::DecayMin => "1/s",
-        Column::MinEig => "mixed (the block units of xi^2 K - 4N in the frame)",
-        Column::XiReq => "s",
-        Column::HarmonicPitch(_) => "m/rad",
-    }
-}
-
-/// `{name: unit}` of every column.
+/// `{name: unit}` of every column: the core's units, with `""` for a dimensionless number, a
+/// count or a flag (the core's `"–"`; `Result.to_xarray` writes CF's `"1"` for it).
 #[pyfunction]
-pub(crate) fn _column_units() -> std::collections::BTreeMap<String, &'static str> {
-    Column::all().into_iter().map(|c| (c.name(), unit(c))).collect()
+pub(crate) fn _column_units() -> std::collections::BTreeMap<&'static str, &'static str> {
+    Column::all().into_iter().map(|c| (c.name(), if c.unit() == "–" { "" } else { c.unit() })).collect()
 }
 
 /// `(axis, column, named, values)` of one grid axis.
-type AxisInfo<'py> = (&'static str, String, bool, Bound<'py, PyArray1<f64>>);
+type AxisInfo<'py> = (&'static str, &'static str, bool, Bound<'py, PyArray1<f64>>);
 
 /// The axes of a grid (the CLI's syntax; unnamed axes at `platform`'s home) as
 /// `(normalised grid, [(axis, column, named, values)])`, values by index as the sweep
@@ -470,14 +432,16 @@ pub(crate) fn _grid_axes<'py>(
     grid: &str,
     platform: &Bound<'py, PyPlatform>,
 ) -> PyResult<(String, Vec<AxisInfo<'py>>)> {
-    let g = Grid::parse(grid, &platform.get().inner.home).map_err(|e| StewartError::new_err(e.to_string()))?;
+    let g = Grid::parse(grid, &platform.get().inner.home).or_raise()?;
     let axes = g
-        .axes
+        .axes()
         .iter()
+        .zip(stewart_vib::AXES)
         .enumerate()
-        .map(|(i, a)| {
+        .map(|(i, (a, axis))| {
             let values: Vec<f64> = (0..a.count).map(|k| a.value(k)).collect();
-            (stewart_vib::AXES[i], Column::Coord(i as u8).name(), a.named, PyArray1::from_vec(py, values))
+            let column = Column::coordinate(i).expect("six pose coordinates").name();
+            (axis, column, a.named, PyArray1::from_vec(py, values))
         })
         .collect();
     Ok((g.to_string(), axes))
