@@ -107,7 +107,7 @@ class Result(dict):  # type: ignore[type-arg]
             coords[c] = (c, values, attrs) if c in dims else ((), values[0], attrs)
         data_vars: dict[str, Any] = {}
         for name, col in self.items():
-            if name in POSE_COLUMNS:
+            if name in grid.axes:
                 continue
             if name == "pose_id":
                 data_vars[name] = (dims, _np.arange(total, dtype=_np.uint64).reshape(shape), {})
@@ -164,9 +164,6 @@ class Result(dict):  # type: ignore[type-arg]
 
 # the most grid cells `to_xarray` allocates per variable (as `sweep`'s in-memory limit)
 _MAX_CELLS = 50_000_000
-
-POSE_COLUMNS = ("x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg")
-
 
 class Grid:
     """A pose grid in the CLI's syntax (``"x=-0.1:0.1:41,yaw=-10:10:5"``; axes not named
