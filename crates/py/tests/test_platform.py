@@ -51,6 +51,18 @@ def test_symmetric_generator_is_the_default_platform_with_its_stroke():
     assert q.legs.proportional_xi is None and q.legs.length_min is None
 
 
+def test_symmetric_stands_at_the_home_given():
+    """The home pose is kept as given (radians, not through degrees), and only it is checked
+    against the stroke: the default home (z = 0.6 m) is outside this one."""
+    home = [0.0, 0.01, 1.0, 0.1, 0.0, -0.2]
+    p = sv.Platform.symmetric(length_min=0.9, length_max=1.1, home=home)
+    assert_array_equal(p.home.rotation, sv.Pose(*home).rotation)
+    assert_array_equal(p.home.position, home[:3])
+    assert p.reachable(home) and not p.reachable([0, 0, 0.6, 0, 0, 0])
+    with pytest.raises(sv.StewartError, match="outside its stroke"):
+        sv.Platform.symmetric(length_min=0.9, length_max=1.1)
+
+
 def test_dict_json_file_and_pickle_round_trips(tmp_path, rng):
     d = random_platform_dict(rng, "general", stroke=True)
     p = sv.Platform.from_dict(d)
