@@ -223,7 +223,9 @@ fn run_windows<'py>(
                 .map_err(|e| invalid("threads", t, format!("could not start the thread pool: {e}")))?,
         ),
     };
-    // reserve a few windows, not `n`: an interrupted sweep of a large grid stays small
+    // the core's windows: each is evaluated with the interpreter released, and between
+    // windows Ctrl-C is checked and progress reported; reserve a few windows, not `n`, so
+    // that an interrupted sweep of a large grid stays small
     let window = WINDOW_POSES as usize;
     let mut table = Table::new(columns, n.min(8 * window));
     let mut start = 0;
