@@ -107,13 +107,17 @@ pub fn damped_proportional(modes: &HarmonicModes, xi: f64) -> DampedModes {
         ev[2 * i + 1] = b;
     }
     ev.sort_by(cmp_complex);
-    let decay = -ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     DampedModes {
         eigenvalues: ev,
         damping_ratios: modes.frequencies_rad_s.map(|mu| xi * mu / 2.0),
-        decay_min_per_s: decay.max(0.0),
+        decay_min_per_s: slowest_decay(&ev),
         proportional_xi: Some(xi),
     }
+}
+
+/// The slowest decay rate `−max Re λ` (1/s, at least 0): how fast the last vibration dies.
+fn slowest_decay(ev: &[Complex; 12]) -> f64 {
+    (-ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)).max(0.0)
 }
 
 /// The general damped problem through the 12×12 first-order form
@@ -162,11 +166,15 @@ pub fn damped_general(k: &Mat6, d: &Mat6, n: &Mat6) -> Result<GeneralSolution> {
             l.im = 0.0;
         }
     }
-    let decay = -ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     let damping_ratios = general_damping_ratios(&ev, scale);
     Ok(GeneralSolution {
         pairs,
-        modes: DampedModes { eigenvalues: ev, damping_ratios, decay_min_per_s: decay.max(0.0), proportional_xi: None },
+        modes: DampedModes {
+            eigenvalues: ev,
+            damping_ratios,
+            decay_min_per_s: slowest_decay(&ev),
+            proportional_xi: None,
+        },
     })
 }
 
