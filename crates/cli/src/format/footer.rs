@@ -5,7 +5,7 @@
 //! (pyarrow 26, and with it Dask and `pyarrow.dataset`) take it as "no usable statistics"
 //! (`has_min_max False`), so they cannot skip row groups by a float column; arrow-rs has no setting to write the older order. Our float
 //! statistics also satisfy the older `TYPE_DEFINED_ORDER`'s rules — no NaN in a bound (the
-//! sweep writes none, and [`crate::writer`] skips them), a zero minimum written as −0.0 and
+//! sweep writes none, and [`super::stats`] skips them), a zero minimum written as −0.0 and
 //! a zero maximum as +0.0 — so the footer can declare that order instead, which every
 //! reader understands and which is what pyarrow and DuckDB write themselves.
 //!

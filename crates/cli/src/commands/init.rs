@@ -3,7 +3,34 @@
 
 use std::fmt::Write as _;
 
+use std::io::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
 use stewart_vib::{PerLeg, Platform};
+
+use super::print;
+use crate::cli::InitArgs;
+use crate::output::TempOutput;
+
+/// `init`: the platform file on stdout, or into `--out`.
+pub(crate) fn run(args: &InitArgs) -> Result<()> {
+    let text = platform_file(args.symmetric, &args.name);
+    match &args.out {
+        None => print(&text),
+        Some(path) if path == Path::new("-") => {
+            std::io::stdout().write_all(text.as_bytes()).context("could not write to stdout")
+        }
+        Some(path) => {
+            let (tmp, mut w) = TempOutput::create(path)?;
+            w.write_all(text.as_bytes())
+                .and_then(|()| w.flush())
+                .with_context(|| format!("could not write {}", path.display()))?;
+            drop(w);
+            tmp.commit()
+        }
+    }
+}
 
 /// A TOML float that parses back to the same `f64` (always with a `.` or an exponent, so
 /// TOML never reads it as an integer).

@@ -9,7 +9,24 @@ use stewart_vib::{
     pose_from_coordinates, screw_axis,
 };
 
+use super::{load_platform, print};
+use crate::cli::InspectArgs;
 use crate::input_error;
+
+/// `inspect`: the report, or the JSON object, of `--pose` on stdout.
+pub(crate) fn run(args: &InspectArgs) -> Result<()> {
+    let platform = load_platform(args.model.platform.as_deref())?;
+    let c = parse_pose(&args.pose, &platform)?;
+    let a = analyze(&platform, &c, args.model.frame)?;
+    let text = if args.json {
+        let mut t = serde_json::to_string_pretty(&to_json(&platform, &c, args.model.frame, &a)?)?;
+        t.push('\n');
+        t
+    } else {
+        report(&platform, &c, args.model.frame, &a)?
+    };
+    print(&text)
+}
 
 /// Parse `--pose`: the grid syntax, every named axis a single value (unnamed axes at home).
 /// Returns the coordinates (m, deg).
