@@ -197,7 +197,7 @@ mod tests {
             "legs",
         ])
         .unwrap();
-        assert_eq!(cli.sweep.shard, Some(ShardArg::Fixed(Shard { index: 2, count: 3 })));
+        assert_eq!(cli.sweep.shard, Some(ShardArg::Fixed(Shard::new(2, 3).unwrap())));
         assert_eq!(cli.sweep.model.frame, FrameChoice::Base);
         assert_eq!(cli.sweep.columns.0.len(), 17 + 6);
         let auto = Cli::try_parse_from(["stewart-sweep", "--out", "-", "--shard", "auto"]).unwrap();

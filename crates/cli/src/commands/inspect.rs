@@ -6,16 +6,33 @@ use anyhow::{Context, Result};
 use serde_json::{Value as Json, json};
 use stewart_vib::{
     AXES, Analysis, Complex, FrameChoice, Grid, Mat6, Platform, eigenstiffnesses, overdamping_matrix,
-    pose_from_coordinates, screw_axis,
+    Pose, screw_axis,
 };
 
+use super::{load_platform, print};
+use crate::cli::InspectArgs;
 use crate::input_error;
+
+/// `inspect`: the report, or the JSON object, of `--pose` on stdout.
+pub(crate) fn run(args: &InspectArgs) -> Result<()> {
+    let platform = load_platform(args.model.platform.as_deref())?;
+    let c = parse_pose(&args.pose, &platform)?;
+    let a = analyze(&platform, &c, args.model.frame)?;
+    let text = if args.json {
+        let mut t = serde_json::to_string_pretty(&to_json(&platform, &c, args.model.frame, &a)?)?;
+        t.push('\n');
+        t
+    } else {
+        report(&platform, &c, args.model.frame, &a)?
+    };
+    print(&text)
+}
 
 /// Parse `--pose`: the grid syntax, every named axis a single value (unnamed axes at home).
 /// Returns the coordinates (m, deg).
 pub(crate) fn parse_pose(spec: &str, platform: &Platform) -> Result<[f64; 6]> {
     let grid = Grid::parse(spec, &platform.home).map_err(|e| input_error(format!("--pose {spec:?}: {e}")))?;
-    if let Some((name, a)) = AXES.iter().zip(&grid.axes).find(|(_, a)| a.count != 1) {
+    if let Some((name, a)) = AXES.iter().zip(grid.axes()).find(|(_, a)| a.count != 1) {
         return Err(input_error(format!(
             "--pose {spec:?}: axis {name} has {} values; inspect takes one value per axis (e.g. {name}=0.01)",
             a.count
@@ -27,8 +44,8 @@ pub(crate) fn parse_pose(spec: &str, platform: &Platform) -> Result<[f64; 6]> {
 /// Analyse the pose at grid coordinates `c` (m, deg).
 pub(crate) fn analyze(platform: &Platform, c: &[f64; 6], frame: FrameChoice) -> Result<Analysis> {
     platform
-        .analyze(&pose_from_coordinates(c), frame)
-        .with_context(|| format!("could not analyse the pose {}", crate::summary::fmt_pose(c)))
+        .analyze(&Pose::from_coordinates(c), frame)
+        .with_context(|| format!("could not analyse the pose {}", stewart_vib::fmt_pose(c)))
 }
 
 fn matrix_json(m: &Mat6) -> Json {
@@ -97,7 +114,7 @@ pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: 
         "min_eig": a.overdamping.min_eig,
         "margin": a.overdamping.margin,
         "overdamped": a.overdamping.overdamped,
-        "xi_req_s": a.overdamping.xi_required_s,
+        "xi_req_s": a.overdamping.xi_req_s,
         "eigenstiffnesses_stiffness": eigenstiffness_json(&a.stiffness)?,
         "eigenstiffnesses_overdamping": od,
     }))
@@ -223,7 +240,7 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
     if let Some(m) = od.margin {
         let _ = writeln!(s, "  margin  {m:.6}  (xi^2 mu_min^2 - 4: dimensionless, > 0 iff over-damped)");
     }
-    match od.xi_required_s {
+    match od.xi_req_s {
         Some(x) => {
             let _ = writeln!(s, "  xi_req  {x:.6e} s  (2/mu_min: the least xi = delta/k that over-damps this pose)");
         }
