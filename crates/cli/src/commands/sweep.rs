@@ -371,7 +371,7 @@ mod tests {
     }
 
     #[test]
-    fn a_stop_request_is_an_interruption_and_abandons_the_writer() {
+    fn a_stop_request_abandons_the_writer() {
         let (e, grid, pool) = setup();
         let (log, writer) = recorder();
         let stop = AtomicBool::new(true);
