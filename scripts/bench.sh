@@ -48,8 +48,8 @@ step "cargo build --release -p stewart-sweep"
 cargo build --release --locked -p stewart-sweep 2>>"$log"
 bin=target/release/stewart-sweep
 
-step "cargo build --release -p stewart-vib --example kernel_loop"
-cargo build --release --locked -p stewart-vib --example kernel_loop 2>>"$log"
+step "cargo build --release -p stewart-vib --features internals --example kernel_loop"
+cargo build --release --locked -p stewart-vib --features internals --example kernel_loop 2>>"$log"
 kernel_bin=target/release/examples/kernel_loop
 
 # --- (b) venv --------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 //! Runs the default-column kernel over a grid: a fixed workload for profilers
 //! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full]`:
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
-//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate`, `poses` the
+//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate_id`, `poses` the
 //! same poses cold but in lanes through `Evaluator::evaluate_table` (what Python's
 //! `evaluate` runs), `full` the full analysis. Prints the poses per second, and in builds with debug assertions the
 //! extreme-eigenvalue iteration counts.

@@ -5,8 +5,7 @@ use std::fmt::Write as _;
 use anyhow::{Context, Result};
 use serde_json::{Value as Json, json};
 use stewart_vib::{
-    AXES, Analysis, Complex, FrameChoice, Grid, Mat6, Platform, eigenstiffnesses, overdamping_matrix,
-    Pose, screw_axis,
+    AXES, Analysis, Complex, FrameChoice, Grid, Mat6, Platform, Pose, eigenstiffnesses, overdamping_matrix, screw_axis,
 };
 
 use super::{load_platform, print};

@@ -24,7 +24,6 @@ use crate::output::{self, TempOutput};
 use crate::pipeline::{self, Encode, Stopped};
 use crate::signals;
 
-
 /// The sweep was stopped by a signal (see `signals`).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Interrupted {
@@ -212,7 +211,10 @@ fn evaluate_rows(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<
 fn failing_pose(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Option<anyhow::Error> {
     ids.into_iter().find_map(|id| {
         let c = grid.coordinates(id);
-        evaluator.evaluate_id(grid, id).err().map(|e| anyhow::Error::new(e).context(format!("pose {id} ({})", fmt_pose(&c))))
+        evaluator
+            .evaluate_id(grid, id)
+            .err()
+            .map(|e| anyhow::Error::new(e).context(format!("pose {id} ({})", fmt_pose(&c))))
     })
 }
 

@@ -43,7 +43,7 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
 
     // columns: every column, in the canonical order, with its type and nullability
     let all = Column::all();
-    assert_eq!(t.names, all.iter().map(Column::name).collect::<Vec<_>>());
+    assert_eq!(t.names, all.iter().map(|c| c.name()).collect::<Vec<_>>());
     for (f, c) in pq.schema.fields().iter().zip(&all) {
         let want = match c.column_type() {
             stewart_vib::ColumnType::UInt64 => arrow_schema::DataType::UInt64,
@@ -64,7 +64,7 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
     for (i, row) in t.rows.iter().enumerate() {
         let id = i as u64;
         assert_eq!(row[0], Cell::U(id));
-        let want = e.evaluate(id, grid.coordinates(id)).unwrap();
+        let want = e.evaluate_id(&grid, id).unwrap();
         for (c, got) in all.iter().zip(row) {
             assert!(agree(*got, cell(want.value(*c))), "pose {id} {}: {got:?} vs {:?}", c.name(), want.value(*c));
         }
