@@ -14,14 +14,14 @@ fn cloud(p: &Payload) -> Vec<(f64, Vector3<f64>)> {
     let i = p.principal_moments();
     let axes = p.principal_axes();
     let half = (i[0] + i[1] + i[2]) / 2.0;
-    let mk = p.mass / 8.0;
-    let mut pts = vec![(p.mass / 4.0, p.com)];
+    let mk = p.mass() / 8.0;
+    let mut pts = vec![(p.mass() / 4.0, p.com())];
     for k in 0..3 {
         let jk = half - i[k];
         let a = (jk / (2.0 * mk)).max(0.0).sqrt();
         let e = axes * Vector3::ith(k, 1.0);
-        pts.push((mk, p.com + a * e));
-        pts.push((mk, p.com - a * e));
+        pts.push((mk, p.com() + a * e));
+        pts.push((mk, p.com() - a * e));
     }
     pts
 }
@@ -44,9 +44,9 @@ fn the_cloud_has_the_payloads_inertia() {
         let d = x - c;
         ic += *mi * (stewart_vib::Mat3::identity() * d.norm_squared() - d * d.transpose());
     }
-    assert_close(m, p.mass, 1e-14, 1.0, "mass");
-    assert!((c - p.com).norm() < 1e-14);
-    assert!((ic - p.inertia).abs().max() < 1e-12 * p.inertia.abs().max(), "{ic} vs {}", p.inertia);
+    assert_close(m, p.mass(), 1e-14, 1.0, "mass");
+    assert!((c - p.com()).norm() < 1e-14);
+    assert!((ic - p.inertia()).abs().max() < 1e-12 * p.inertia().abs().max(), "{ic} vs {}", p.inertia());
 }
 
 #[test]
@@ -80,11 +80,11 @@ fn inertia_is_diagonal_in_the_com_frame() {
     let pose = random_pose(&mut r);
     let n = FrameChoice::Com.resolve(&pose, &payload).matrix_from_base_frame(&payload.inertia_base(&pose));
     let i = payload.principal_moments();
-    let expect = [i[0], i[1], i[2], payload.mass, payload.mass, payload.mass];
+    let expect = [i[0], i[1], i[2], payload.mass(), payload.mass(), payload.mass()];
     for a in 0..6 {
         for b in 0..6 {
             let e = if a == b { expect[a] } else { 0.0 };
-            assert!((n[(a, b)] - e).abs() < 1e-12 * payload.mass, "N[{a}][{b}] = {}", n[(a, b)]);
+            assert!((n[(a, b)] - e).abs() < 1e-12 * payload.mass(), "N[{a}][{b}] = {}", n[(a, b)]);
         }
     }
 }

@@ -8,7 +8,7 @@ use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Legs, P
 /// z translation, roll or pitch).
 fn flat_at_zero() -> Platform {
     let d = Platform::default();
-    let payload = Payload::new(50.0, Vector3::new(0.0, 0.0, 0.05), d.payload.inertia).unwrap();
+    let payload = Payload::new(50.0, Vector3::new(0.0, 0.0, 0.05), d.payload.inertia()).unwrap();
     let legs = Legs::new([2e7; 6], [8e4; 6], None, None).unwrap();
     Platform::new("flat", d.base_joints, d.platform_joints, payload, legs, d.home).unwrap()
 }

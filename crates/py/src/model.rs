@@ -125,17 +125,17 @@ impl PyPayload {
     /// kg.
     #[getter]
     fn mass(&self) -> f64 {
-        self.0.mass
+        self.0.mass()
     }
     /// Centre of mass in the platform frame, m, shape (3,).
     #[getter]
     fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.0.com.as_slice())
+        vec_out(py, self.0.com().as_slice())
     }
     /// Inertia about the centre of mass in platform axes, kg m², shape (3, 3).
     #[getter]
     fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat3_out(py, &self.0.inertia)
+        mat3_out(py, &self.0.inertia())
     }
     /// Principal moments about the centre of mass, ascending, kg m², shape (3,).
     #[getter]
@@ -149,7 +149,7 @@ impl PyPayload {
         mat3_out(py, self.0.principal_axes().matrix())
     }
     fn __repr__(&self) -> String {
-        format!("Payload(mass={}, com={:?})", self.0.mass, self.0.com.as_slice())
+        format!("Payload(mass={}, com={:?})", self.0.mass(), self.0.com().as_slice())
     }
 }
 

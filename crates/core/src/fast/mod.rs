@@ -141,10 +141,10 @@ impl Kernel {
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
         let xi = p.legs.proportional_xi()?;
         let pa = p.payload.principal_axes();
-        let cp = p.payload.com;
+        let cp = p.payload.com();
         let b_com = p.platform_joints.map(|b| pa.inverse() * (b - cp));
         let im = p.payload.principal_moments();
-        let m = p.payload.mass;
+        let m = p.payload.mass();
         let d = [im[0], im[1], im[2], m, m, m];
         let inv_sqrt_d = d.map(|x| 1.0 / x.sqrt());
         Some(Kernel {

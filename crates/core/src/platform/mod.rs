@@ -244,7 +244,7 @@ impl Platform {
     pub fn to_file(&self) -> PlatformFile {
         let pts = |j: &[Vec3; 6]| j.iter().map(|v| [v.x, v.y, v.z]).collect::<Vec<_>>();
         let (r, p, y) = self.home.rotation.euler_angles();
-        let i = &self.payload.inertia;
+        let i = &self.payload.inertia();
         PlatformFile {
             name: Some(self.name.clone()),
             geometry: GeometryFile {
@@ -253,8 +253,8 @@ impl Platform {
                 symmetric: None,
             },
             payload: PayloadFile {
-                mass: self.payload.mass,
-                com: [self.payload.com.x, self.payload.com.y, self.payload.com.z],
+                mass: self.payload.mass(),
+                com: self.payload.com().into(),
                 inertia: [
                     [i[(0, 0)], i[(0, 1)], i[(0, 2)]],
                     [i[(1, 0)], i[(1, 1)], i[(1, 2)]],

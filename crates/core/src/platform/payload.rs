@@ -9,16 +9,13 @@ use crate::math::{Mat3, Mat6, Rot3, Vec3};
 use crate::pose::Pose;
 use crate::screw::skew;
 
-/// The moving platform with what it carries.
+/// The moving platform with what it carries: validated on construction, read-only after
+/// (its principal moments and axes are derived from the inertia once).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Payload {
-    /// kg, > 0.
-    pub mass: f64,
-    /// Centre of mass in the platform frame, m.
-    pub com: Vec3,
-    /// Inertia about the centre of mass in platform axes, kg m²: symmetric, positive
-    /// definite, principal moments obeying the triangle inequality.
-    pub inertia: Mat3,
+    mass: f64,
+    com: Vec3,
+    inertia: Mat3,
     principal_moments: Vec3,
     principal_axes: Rot3,
 }
@@ -81,6 +78,22 @@ impl Payload {
         }
         let principal_axes = Rot3::from_matrix_unchecked(axes);
         Ok(Payload { mass, com, inertia: sym, principal_moments: moments, principal_axes })
+    }
+
+    /// Mass, kg, > 0.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Centre of mass in the platform frame, m.
+    pub fn com(&self) -> Vec3 {
+        self.com
+    }
+
+    /// Inertia about the centre of mass in platform axes, kg m²: symmetric, positive
+    /// definite, principal moments obeying the triangle inequality.
+    pub fn inertia(&self) -> Mat3 {
+        self.inertia
     }
 
     /// Principal moments about the centre of mass, ascending, kg m².
