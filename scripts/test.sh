@@ -6,7 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-step() { printf '\n==> %s\n' "$*"; }
+step() { printf '\n==> %s (%ds)\n' "$*" "$SECONDS"; }
+
+# Incremental compilation of the workspace crates only pays on rebuilds; a cold build (what
+# CI runs) does less work without it. CARGO_INCREMENTAL=1 keeps it.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
 
 step "toolchain components"
 rustup component add rustfmt clippy >/dev/null 2>&1 || true
@@ -34,3 +38,4 @@ if [ -f crates/py/pyproject.toml ]; then
   "$venv/bin/python" -m pip install --quiet --force-reinstall --no-deps target/wheels-test/stewart_vib-*.whl
   (cd crates/py && "$venv/bin/python" -m pytest -q tests)
 fi
+step "all checks passed"
