@@ -278,32 +278,52 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
     )
 }
 
-/// The Arrow array of column `c` of `rows`: one typed loop per column, reading each cell
-/// with the column's reader from the column table (no per-cell dispatch on the column), and
-/// no validity buffer when nothing is null (the common case: every pose reachable).
+/// The Arrow array of column `c` of `rows`, read as the column table says: one typed loop
+/// per column (no per-cell dispatch on the column), and no validity buffer when nothing is
+/// null (the common case: every pose reachable).
 pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     match c.read() {
-        Read::UInt64(get) => Arc::new(UInt64Array::from_iter_values(rows.iter().map(get))),
+        Read::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
+        Read::Coordinate(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates[i]))),
+        Read::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[i]))),
+        Read::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
         Read::Float64(get) => floats(rows, get),
         Read::Boolean(get) => booleans(rows, get),
     }
 }
 
-/// A nullable float column.
-fn floats(rows: &[Row], get: impl Fn(&Row) -> Option<f64>) -> ArrayRef {
-    let values: Vec<f64> = rows.iter().map(|r| get(r).unwrap_or(0.0)).collect();
-    Arc::new(Float64Array::new(values.into(), validity(rows, |r| get(r).is_some())))
+/// A nullable float column: one call of the reader per cell, and a second pass for the
+/// validity buffer only when a cell is null.
+fn floats(rows: &[Row], get: fn(&Row) -> Option<f64>) -> ArrayRef {
+    let mut nulls = 0usize;
+    let values: Vec<f64> = rows
+        .iter()
+        .map(|r| {
+            let v = get(r);
+            nulls += usize::from(v.is_none());
+            v.unwrap_or(0.0)
+        })
+        .collect();
+    Arc::new(Float64Array::new(values.into(), validity(rows, nulls, |r| get(r).is_some())))
 }
 
-/// A nullable boolean column.
-fn booleans(rows: &[Row], get: impl Fn(&Row) -> Option<bool>) -> ArrayRef {
-    let values = rows.iter().map(|r| get(r).unwrap_or(false)).collect();
-    Arc::new(BooleanArray::new(values, validity(rows, |r| get(r).is_some())))
+/// A nullable boolean column, as [`floats`].
+fn booleans(rows: &[Row], get: fn(&Row) -> Option<bool>) -> ArrayRef {
+    let mut nulls = 0usize;
+    let values = rows
+        .iter()
+        .map(|r| {
+            let v = get(r);
+            nulls += usize::from(v.is_none());
+            v.unwrap_or(false)
+        })
+        .collect();
+    Arc::new(BooleanArray::new(values, validity(rows, nulls, |r| get(r).is_some())))
 }
 
-/// The validity buffer of a column, `None` when every value is there.
-fn validity(rows: &[Row], valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
-    (!rows.iter().all(&valid)).then(|| rows.iter().map(valid).collect())
+/// The validity buffer of a column with `nulls` null cells, `None` when there are none.
+fn validity(rows: &[Row], nulls: usize, valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
+    (nulls > 0).then(|| rows.iter().map(valid).collect())
 }
 
 #[cfg(test)]

@@ -63,7 +63,10 @@ impl Row {
     /// The cell of a column.
     pub fn value(&self, c: Column) -> Value {
         match c.def().read {
-            Read::UInt64(get) => Value::UInt64(get(self)),
+            Read::PoseId => Value::UInt64(self.pose_id),
+            Read::Coordinate(i) => Value::Float64(Some(self.coordinates[i])),
+            Read::Leg(i) => Value::Float64(Some(self.leg_lengths[i])),
+            Read::Reachable => Value::Boolean(Some(self.reachable)),
             Read::Float64(get) => Value::Float64(get(self)),
             Read::Boolean(get) => Value::Boolean(get(self)),
         }
@@ -100,14 +103,21 @@ pub enum ColumnType {
     Boolean,
 }
 
-/// How a column's cell is read from a row; the variant is the column's storage type.
+/// How a column's cell is read from a row: the row's own fields by name (never null; what a
+/// writer reads in a plain loop), the analysis through a reader (`None` for null).
 #[derive(Clone, Copy, Debug)]
 pub enum Read {
-    /// An integer, never null.
-    UInt64(fn(&Row) -> u64),
-    /// A float, `None` for null.
+    /// [`Row::pose_id`] (UInt64).
+    PoseId,
+    /// [`Row::coordinates`]`[i]` (Float64).
+    Coordinate(usize),
+    /// [`Row::leg_lengths`]`[i]` (Float64).
+    Leg(usize),
+    /// [`Row::reachable`] (Boolean).
+    Reachable,
+    /// An analysis float.
     Float64(fn(&Row) -> Option<f64>),
-    /// A boolean, `None` for null.
+    /// An analysis boolean.
     Boolean(fn(&Row) -> Option<bool>),
 }
 
@@ -153,15 +163,6 @@ pub struct ColumnDef {
     pub read: Read,
 }
 
-// the readers of one table: every float reader returns an Option, some never None
-#[allow(clippy::unnecessary_wraps)]
-fn coordinate<const I: usize>(r: &Row) -> Option<f64> {
-    Some(r.coordinates[I])
-}
-#[allow(clippy::unnecessary_wraps)]
-fn leg<const I: usize>(r: &Row) -> Option<f64> {
-    Some(r.leg_lengths[I])
-}
 fn frequency<const I: usize>(r: &Row) -> Option<f64> {
     Some(r.modes()?.frequencies_hz[I])
 }
@@ -189,20 +190,20 @@ use Read::{Boolean as B, Float64 as F};
 /// Every column, in canonical order: pose, default analysis, legs, frequencies, damping
 /// ratios, pitches. A selection is always written in this order.
 pub const COLUMNS: [ColumnDef; 41] = [
-    def("pose_id", "–", P, false, "index in the grid (C order, yaw fastest)", Read::UInt64(|r| r.pose_id)),
-    def("x_m", "m", P, false, "position of the platform frame's origin, x", F(coordinate::<0>)),
-    def("y_m", "m", P, false, "position of the platform frame's origin, y", F(coordinate::<1>)),
-    def("z_m", "m", P, false, "position of the platform frame's origin, z", F(coordinate::<2>)),
-    def("roll_deg", "deg", P, false, "orientation, roll (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`)", F(coordinate::<3>)),
-    def("pitch_deg", "deg", P, false, "orientation, pitch", F(coordinate::<4>)),
-    def("yaw_deg", "deg", P, false, "orientation, yaw", F(coordinate::<5>)),
+    def("pose_id", "–", P, false, "index in the grid (C order, yaw fastest)", Read::PoseId),
+    def("x_m", "m", P, false, "position of the platform frame's origin, x", Read::Coordinate(0)),
+    def("y_m", "m", P, false, "position of the platform frame's origin, y", Read::Coordinate(1)),
+    def("z_m", "m", P, false, "position of the platform frame's origin, z", Read::Coordinate(2)),
+    def("roll_deg", "deg", P, false, "orientation, roll (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`)", Read::Coordinate(3)),
+    def("pitch_deg", "deg", P, false, "orientation, pitch", Read::Coordinate(4)),
+    def("yaw_deg", "deg", P, false, "orientation, yaw", Read::Coordinate(5)),
     def(
         "reachable",
         "–",
         D,
         false,
         "every leg inside its stroke (if not, the analysis columns are null)",
-        B(|r| Some(r.reachable)),
+        Read::Reachable,
     ),
     def(
         "singular",
@@ -248,12 +249,12 @@ pub const COLUMNS: [ColumnDef; 41] = [
         "`2/μ_min`: the least `ξ = δ/k` that over-damps this pose (null at a singular pose)",
         F(|r| r.analysis()?.xi_req_s),
     ),
-    def("l1_m", "m", L, false, "length of leg 1 (known even when unreachable)", F(leg::<0>)),
-    def("l2_m", "m", L, false, "length of leg 2", F(leg::<1>)),
-    def("l3_m", "m", L, false, "length of leg 3", F(leg::<2>)),
-    def("l4_m", "m", L, false, "length of leg 4", F(leg::<3>)),
-    def("l5_m", "m", L, false, "length of leg 5", F(leg::<4>)),
-    def("l6_m", "m", L, false, "length of leg 6", F(leg::<5>)),
+    def("l1_m", "m", L, false, "length of leg 1 (known even when unreachable)", Read::Leg(0)),
+    def("l2_m", "m", L, false, "length of leg 2", Read::Leg(1)),
+    def("l3_m", "m", L, false, "length of leg 3", Read::Leg(2)),
+    def("l4_m", "m", L, false, "length of leg 4", Read::Leg(3)),
+    def("l5_m", "m", L, false, "length of leg 5", Read::Leg(4)),
+    def("l6_m", "m", L, false, "length of leg 6", Read::Leg(5)),
     def("f1_hz", "Hz", Mo, true, "undamped natural frequency 1 (ascending)", F(frequency::<0>)),
     def("f2_hz", "Hz", Mo, true, "undamped natural frequency 2", F(frequency::<1>)),
     def("f3_hz", "Hz", Mo, true, "undamped natural frequency 3", F(frequency::<2>)),
@@ -358,9 +359,9 @@ impl Column {
     /// Storage type.
     pub fn column_type(self) -> ColumnType {
         match self.def().read {
-            Read::UInt64(_) => ColumnType::UInt64,
-            Read::Float64(_) => ColumnType::Float64,
-            Read::Boolean(_) => ColumnType::Boolean,
+            Read::PoseId => ColumnType::UInt64,
+            Read::Coordinate(_) | Read::Leg(_) | Read::Float64(_) => ColumnType::Float64,
+            Read::Reachable | Read::Boolean(_) => ColumnType::Boolean,
         }
     }
 
@@ -376,7 +377,7 @@ impl Column {
 
     /// A grid coordinate (`x_m … yaw_deg`): values the grid repeats, not computed.
     pub fn is_coordinate(self) -> bool {
-        (1..7).contains(&self.0)
+        matches!(self.def().read, Read::Coordinate(_))
     }
 }
 
@@ -467,6 +468,14 @@ mod tests {
                 Column::every().filter(|c| DEFAULT_COLUMNS.contains(c) || selected.contains(c)).collect();
             assert_eq!(parsed, want, "{spec}");
             assert_eq!(parsed[..DEFAULT_COLUMNS.len()], DEFAULT_COLUMNS, "{spec}");
+        }
+    }
+
+    #[test]
+    fn exactly_the_row_fields_are_never_null() {
+        for c in Column::every() {
+            let field = matches!(c.read(), Read::PoseId | Read::Coordinate(_) | Read::Leg(_) | Read::Reachable);
+            assert_eq!(c.nullable(), !field, "{}", c.name());
         }
     }
 
