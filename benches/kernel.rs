@@ -13,7 +13,7 @@ const GRID: &str = "x=-0.1:0.1:10,y=-0.1:0.1:10,yaw=-10:10:10";
 
 fn per_pose(c: &mut Criterion) {
     let p = Platform::default();
-    let g = Grid::parse(GRID, &p.home).unwrap();
+    let g = Grid::parse(GRID, p.home()).unwrap();
     let coords: Vec<[f64; 6]> = (0..g.len()).map(|i| g.coordinates(i)).collect();
     let mut group = c.benchmark_group("kernel");
     group.throughput(Throughput::Elements(coords.len() as u64));
@@ -41,7 +41,7 @@ fn per_pose(c: &mut Criterion) {
     });
     group.finish();
 
-    let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
+    let a = p.analyze(p.home(), FrameChoice::Com).unwrap();
     let m = a.stiffness;
     let mut group = c.benchmark_group("6x6 symmetric eigenvalues");
     group.bench_function("nalgebra SymmetricEigen, values (baseline)", |b| {

@@ -45,16 +45,15 @@ pub(crate) fn random_platform(r: &mut StdRng, proportional: bool) -> Platform {
     let xi = r.random_range(0.001..0.006);
     let delta: [f64; 6] =
         std::array::from_fn(|i| if proportional { k[i] * xi } else { k[i] * xi * r.random_range(0.3..2.0) });
-    let legs = Legs::new(k, delta, d.legs.length_min, d.legs.length_max).unwrap();
-    Platform::new("random", d.base_joints, d.platform_joints, random_payload(r), legs, d.home).unwrap()
+    let legs = Legs::new(k, delta, d.legs().length_min(), d.legs().length_max()).unwrap();
+    Platform::new("random", *d.base_joints(), *d.platform_joints(), random_payload(r), legs, *d.home()).unwrap()
 }
 
 /// The default platform with its damping scaled (ξ = 0.004 s × `scale`).
 pub(crate) fn default_with_xi_scale(scale: f64) -> Platform {
-    let mut p = Platform::default();
-    p.legs =
-        Legs::new(p.legs.stiffness, p.legs.damping.map(|d| d * scale), p.legs.length_min, p.legs.length_max).unwrap();
-    p
+    let p = Platform::default();
+    let legs = p.legs().with_damping(p.legs().damping().map(|d| d * scale)).unwrap();
+    p.with_legs(legs).unwrap()
 }
 
 /// `|a − b| ≤ tol · max(|a|, |b|, floor)`.

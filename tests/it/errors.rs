@@ -137,7 +137,7 @@ fn coincident_joints_are_legal() {
         1,
     );
     let p = Platform::from_toml_str(&text).unwrap();
-    let a = p.analyze(&p.home, stewart_vib::FrameChoice::Com).unwrap();
+    let a = p.analyze(p.home(), stewart_vib::FrameChoice::Com).unwrap();
     assert!(a.modes.mu_min() > 0.0);
 }
 
@@ -149,7 +149,7 @@ fn every_example_platform_loads_and_stands_at_home() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml" || e == "json") {
             let p = Platform::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let a = p.analyze(&p.home, stewart_vib::FrameChoice::Com).unwrap();
+            let a = p.analyze(p.home(), stewart_vib::FrameChoice::Com).unwrap();
             assert!(a.reachable && !a.singular, "{}", path.display());
             n += 1;
         }
@@ -165,7 +165,7 @@ fn a_missing_file_names_its_path() {
 
 #[test]
 fn bad_grids_shards_columns_and_poses_are_errors() {
-    let home = Platform::default().home;
+    let home = *Platform::default().home();
     for (spec, needle) in [
         ("x=1:0:0", "count must be >= 1"),
         ("x=a:b:3", "not a number"),
@@ -195,7 +195,7 @@ fn bad_grids_shards_columns_and_poses_are_errors() {
 
 #[test]
 fn grid_values_are_by_index_and_in_c_order() {
-    let home = Platform::default().home;
+    let home = *Platform::default().home();
     let g = Grid::parse("x=-0.1:0.1:3,yaw=0:10:2", &home).unwrap();
     assert_eq!(g.len(), 6);
     // yaw fastest; z stays at home 0.6

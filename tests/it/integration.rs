@@ -42,7 +42,7 @@ fn impulse_response_matches_the_harmonic_screw_expansion() {
         let p = default_with_xi_scale(scale);
         let pose = random_pose(&mut r);
         let a = p.analyze(&pose, FrameChoice::Com).unwrap();
-        let xi = p.legs.proportional_xi().unwrap();
+        let xi = p.legs().proportional_xi().unwrap();
         let j = Vector6::new(3.0, -2.0, 1.0, 400.0, 250.0, -600.0); // N m s, N s
         let sim = rk4(&a.stiffness, &a.damping, &a.inertia, &j, STEP, &TIMES);
         for (t, zs) in TIMES.iter().zip(&sim) {

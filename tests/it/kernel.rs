@@ -10,7 +10,7 @@ use crate::common::{random_platform, rng};
 /// The fast kernel pose by pose (`evaluate`) and warm-started (`evaluate_ids`) against the
 /// full analysis; returns the number of reachable poses.
 fn compare(p: &Platform, frame: FrameChoice, spec: &str) -> usize {
-    let g = Grid::parse(spec, &p.home).unwrap();
+    let g = Grid::parse(spec, p.home()).unwrap();
     let fast = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
     let full = Evaluator::new(p.clone(), frame);
     assert!(fast.is_fast() && !full.is_fast());
@@ -91,7 +91,7 @@ fn rows(ev: &Evaluator, g: &Grid, ids: std::ops::Range<u64>) -> Vec<Row> {
 #[test]
 fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
     let p = Platform::default();
-    let g = Grid::parse(SPLIT_GRID, &p.home).unwrap();
+    let g = Grid::parse(SPLIT_GRID, p.home()).unwrap();
     let n = g.len();
     let mut r = rng(62);
     for frame in [FrameChoice::Com, FrameChoice::Base] {
@@ -127,7 +127,7 @@ fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
 #[test]
 fn evaluate_ids_warm_starts_and_every_iteration_settles() {
     let p = Platform::default();
-    let g = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:5,yaw=-10:10:40", &p.home).unwrap();
+    let g = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:5,yaw=-10:10:40", p.home()).unwrap();
     let ev = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
     reset_iteration_stats();
     let cold: Vec<Row> = (0..g.len()).map(|id| ev.evaluate_id(&g, id).unwrap()).collect();
@@ -152,7 +152,7 @@ fn evaluate_ids_warm_starts_and_every_iteration_settles() {
 #[test]
 fn evaluate_ids_errors_and_the_full_analysis_path() {
     let p = Platform::default();
-    let g = Grid::parse("x=-0.3:0.3:5,yaw=-10:10:5", &p.home).unwrap();
+    let g = Grid::parse("x=-0.3:0.3:5,yaw=-10:10:5", p.home()).unwrap();
     let n = g.len();
     // the full-analysis path (mode columns): per pose, the same rows as `evaluate`
     let modes = Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap());
@@ -188,7 +188,7 @@ fn evaluate_table_equals_evaluate_pose_by_pose() {
             [
                 r.random_range(-w..w),
                 r.random_range(-w..w),
-                p.home.position.z + r.random_range(-w..w),
+                p.home().position.z + r.random_range(-w..w),
                 r.random_range(-8.0..8.0),
                 r.random_range(-8.0..8.0),
                 r.random_range(-20.0..20.0),
@@ -230,7 +230,7 @@ fn evaluate_table_equals_evaluate_pose_by_pose() {
 fn rows_are_the_same_bits_on_every_instruction_set() {
     let mut r = rng(22);
     let p = Platform::default();
-    let g = Grid::parse("x=-0.35:0.35:9,y=-0.2:0.2:5,yaw=-30:30:37", &p.home).unwrap();
+    let g = Grid::parse("x=-0.35:0.35:9,y=-0.2:0.2:5,yaw=-30:30:37", p.home()).unwrap();
     for frame in [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform] {
         let simd = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
         let scalar = simd.clone().with_scalar_lanes();

@@ -12,7 +12,7 @@ fn default_platform_at_home_matches_the_design_numbers() {
     // the default platform (README, *The platform file*) at its home pose, to the digits given (fixed
     // regression values): legs 0.6857 m, f_min = 83.12 Hz, ζ_min = 1.0446, margin = 0.364
     let p = Platform::default();
-    let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
+    let a = p.analyze(p.home(), FrameChoice::Com).unwrap();
     for l in a.legs.lengths {
         assert!((l - 0.6857).abs() < 5e-5, "leg {l}");
     }
@@ -92,7 +92,7 @@ fn closed_form_equals_the_general_solver_in_the_proportional_case() {
         };
         let pose = random_pose(&mut r);
         let a = p.analyze(&pose, FrameChoice::Com).unwrap();
-        let xi = p.legs.proportional_xi().unwrap();
+        let xi = p.legs().proportional_xi().unwrap();
         let closed = damped_proportional(&a.modes, xi);
         let general = damped_general(&a.stiffness, &a.damping, &a.inertia).unwrap();
         let scale = closed.eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);

@@ -3,7 +3,7 @@
 
 use rand::RngExt;
 use stewart_vib::{
-    FrameChoice, Legs, Mat6, Platform, damped_general, eigenstiffnesses, leg_wise_terms, overdamping_matrix, q0,
+    FrameChoice, Mat6, Platform, damped_general, eigenstiffnesses, leg_wise_terms, overdamping_matrix, q0,
     reciprocal_product,
 };
 
@@ -18,7 +18,7 @@ fn three_criteria_of_over_damping_agree_on_both_sides() {
         let p = default_with_xi_scale(scale);
         let pose = random_pose(&mut r);
         let a = p.analyze(&pose, FrameChoice::Com).unwrap();
-        let xi = p.legs.proportional_xi().unwrap();
+        let xi = p.legs().proportional_xi().unwrap();
         let margin = a.overdamping.margin.unwrap();
         if margin.abs() < 1e-6 {
             continue; // on the boundary a real double root is a coin toss for any solver
@@ -36,7 +36,7 @@ fn three_criteria_of_over_damping_agree_on_both_sides() {
         assert_eq!(a.overdamping.overdamped, margin > 0.0);
         // the leg-wise form, on the principal screws of ξ²K − 4N
         if let Some(s) = es.screws {
-            let terms = leg_wise_terms(&a.wrenches, &p.legs.stiffness, &a.inertia, xi, &s);
+            let terms = leg_wise_terms(&a.wrenches, p.legs().stiffness(), &a.inertia, xi, &s);
             assert_eq!(terms.iter().all(|(l, r)| l > r), margin > 0.0, "leg-wise condition");
         }
         if margin > 0.0 { over += 1 } else { under += 1 }
@@ -53,8 +53,8 @@ fn random_spd(r: &mut rand::rngs::StdRng) -> Mat6 {
 fn eigenstiffness_test_agrees_with_cholesky() {
     let mut r = rng(41);
     let p = default_with_xi_scale(0.05); // lightly damped: ξ²K − 4N ≈ −4N
-    let a = p.analyze(&p.home, FrameChoice::Com).unwrap();
-    let light = overdamping_matrix(&a.stiffness, &a.inertia, p.legs.proportional_xi().unwrap());
+    let a = p.analyze(p.home(), FrameChoice::Com).unwrap();
+    let light = overdamping_matrix(&a.stiffness, &a.inertia, p.legs().proportional_xi().unwrap());
     let mut cases: Vec<(&str, Mat6)> =
         vec![("−I", -Mat6::identity()), ("I", Mat6::identity()), ("lightly damped ξ²K−4N", light)];
     for _ in 0..30 {
@@ -92,10 +92,10 @@ fn eigenstiffness_test_agrees_with_cholesky() {
 
 /// The default geometry with non-proportional damping `δᵢ = δ·(1 + 0.4 sin 3i)·scale`.
 fn non_proportional(scale: f64) -> Platform {
-    let mut p = Platform::default();
+    let p = Platform::default();
     let d = std::array::from_fn(|i| 8.0e4 * scale * (1.0 + 0.4 * (3.0 * i as f64).sin()));
-    p.legs = Legs::new(p.legs.stiffness, d, p.legs.length_min, p.legs.length_max).unwrap();
-    p
+    let legs = p.legs().with_damping(d).unwrap();
+    p.with_legs(legs).unwrap()
 }
 
 /// Duffin: over-damped iff some σ < 0 makes `σ²N + σD + K` negative definite. Scan σ on a
@@ -113,7 +113,7 @@ fn duffin_certificate_agrees_with_a_scan_and_with_real_eigenvalues() {
     let (mut over, mut under) = (0, 0);
     for case in 0..24 {
         let p = non_proportional([0.4, 0.8, 2.5, 5.0][case % 4]);
-        assert!(p.legs.proportional_xi().is_none());
+        assert!(p.legs().proportional_xi().is_none());
         let pose = random_pose(&mut r);
         let a = p.analyze(&pose, FrameChoice::Com).unwrap();
         assert!(a.overdamping.margin.is_none() && a.overdamping.min_eig.is_none(), "null in the general case");

@@ -8,9 +8,9 @@ use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Legs, P
 /// z translation, roll or pitch).
 fn flat_at_zero() -> Platform {
     let d = Platform::default();
-    let payload = Payload::new(50.0, Vector3::new(0.0, 0.0, 0.05), d.payload.inertia()).unwrap();
+    let payload = Payload::new(50.0, Vector3::new(0.0, 0.0, 0.05), d.payload().inertia()).unwrap();
     let legs = Legs::new([2e7; 6], [8e4; 6], None, None).unwrap();
-    Platform::new("flat", d.base_joints, d.platform_joints, payload, legs, d.home).unwrap()
+    Platform::new("flat", *d.base_joints(), *d.platform_joints(), payload, legs, *d.home()).unwrap()
 }
 
 #[test]
@@ -35,13 +35,13 @@ fn a_singular_pose_is_flagged_without_nan() {
     assert_eq!(row.value(Column::SINGULAR), Value::Boolean(Some(true)));
     // and the ordinary default platform is not singular at home
     let d = Platform::default();
-    assert!(!d.analyze(&d.home, FrameChoice::Com).unwrap().singular);
+    assert!(!d.analyze(d.home(), FrameChoice::Com).unwrap().singular);
 }
 
 #[test]
 fn no_nan_anywhere_on_a_grid_and_nulls_exactly_on_unreachable_poses() {
     let p = Platform::default();
-    let g = Grid::parse("x=-0.3:0.3:9,y=-0.3:0.3:9,z=0.45:0.8:5,yaw=-40:40:3", &p.home).unwrap();
+    let g = Grid::parse("x=-0.3:0.3:9,y=-0.3:0.3:9,z=0.45:0.8:5,yaw=-40:40:3", p.home()).unwrap();
     let ev = Evaluator::new(p, FrameChoice::Com);
     let (mut reach, mut unreach) = (0, 0);
     for id in 0..g.len() {

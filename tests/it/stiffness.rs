@@ -13,8 +13,8 @@ fn displaced_lengths(p: &Platform, pose: &Pose, s: &Vector6<f64>) -> [f64; 6] {
     let rot = Rotation3::new(Vector3::new(s[0], s[1], s[2]));
     let v = Vector3::new(s[3], s[4], s[5]);
     std::array::from_fn(|i| {
-        let b = rot * pose.transform_point(&p.platform_joints[i]) + v;
-        (b - p.base_joints[i]).norm()
+        let b = rot * pose.transform_point(&p.platform_joints()[i]) + v;
+        (b - p.base_joints()[i]).norm()
     })
 }
 
@@ -48,7 +48,7 @@ fn stiffness_is_the_hessian_of_the_spring_energy() {
         let l0 = p.legs_at(&pose).lengths;
         let energy = |s: &Vector6<f64>| {
             let l = displaced_lengths(&p, &pose, s);
-            (0..6).map(|i| 0.5 * p.legs.stiffness[i] * (l[i] - l0[i]).powi(2)).sum::<f64>()
+            (0..6).map(|i| 0.5 * p.legs().stiffness()[i] * (l[i] - l0[i]).powi(2)).sum::<f64>()
         };
         let k = p.analyze(&pose, FrameChoice::Base).unwrap().stiffness;
         let h = 1e-5;
@@ -80,7 +80,7 @@ fn stiffness_blocks_match_the_papers_partitioned_form() {
         let d = b - a;
         let x = d * d.transpose() / d.norm_squared();
         let (am, bm) = (skew(&a), skew(&b));
-        let ki = p.legs.stiffness[i];
+        let ki = p.legs().stiffness()[i];
         xi += ki * am * x * bm.transpose();
         ga += ki * am * x;
         gb += ki * x * bm.transpose();

@@ -3,7 +3,7 @@ use stewart_vib::{FrameChoice, Platform};
 
 fn main() -> Result<(), stewart_vib::Error> {
     let platform = Platform::default();
-    let a = platform.analyze(&platform.home, FrameChoice::Com)?;
+    let a = platform.analyze(platform.home(), FrameChoice::Com)?;
     println!("leg lengths (m): {:?}", a.legs.lengths);
     println!("frequencies (Hz): {:?}", a.modes.frequencies_hz());
     println!("damping ratios: {:?}", a.damped.damping_ratios);

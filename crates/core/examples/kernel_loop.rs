@@ -15,7 +15,7 @@ fn main() -> Result<(), stewart_vib::Error> {
     let spec = args.next().unwrap_or_else(|| "x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:25".into());
     let mode = args.next().unwrap_or_else(|| "fast".into());
     let p = Platform::default();
-    let g = Grid::parse(&spec, &p.home)?;
+    let g = Grid::parse(&spec, p.home())?;
     let ev = match mode.as_str() {
         "fast" | "cold" | "poses" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
         "full" => Evaluator::new(p, FrameChoice::Com),

@@ -162,22 +162,22 @@ impl PyLegs {
     /// Axial stiffness `kᵢ` of each leg, N/m, shape (6,).
     #[getter]
     fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.0.stiffness)
+        vec_out(py, self.0.stiffness())
     }
     /// Viscous damping `δᵢ` of each leg, N s/m, shape (6,).
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.0.damping)
+        vec_out(py, self.0.damping())
     }
     /// Shortest allowed leg length, m, or None.
     #[getter]
     fn length_min(&self) -> Option<f64> {
-        self.0.length_min
+        self.0.length_min()
     }
     /// Longest allowed leg length, m, or None.
     #[getter]
     fn length_max(&self) -> Option<f64> {
-        self.0.length_max
+        self.0.length_max()
     }
     /// `ξ = δ/k` (s) when equal for every leg (proportional damping `D = ξK`), else None.
     #[getter]
@@ -187,10 +187,10 @@ impl PyLegs {
     fn __repr__(&self) -> String {
         format!(
             "Legs(stiffness={:?}, damping={:?}, length_min={}, length_max={})",
-            self.0.stiffness,
-            self.0.damping,
-            py_opt(self.0.length_min),
-            py_opt(self.0.length_max)
+            self.0.stiffness(),
+            self.0.damping(),
+            py_opt(self.0.length_min()),
+            py_opt(self.0.length_max())
         )
     }
 }

@@ -48,7 +48,7 @@ fn per_pose_args(
 /// sweep writes nulls) raises, unless `check_stroke=False`.
 fn check_reachable(p: &Platform, legs: &LegState, pose: &[f64; 6]) -> PyResult<()> {
     let Some(i) = legs.in_stroke.iter().position(|&ok| !ok) else { return Ok(()) };
-    let stroke = format!("[{}, {}]", py_opt(p.legs.length_min), py_opt(p.legs.length_max));
+    let stroke = format!("[{}, {}]", py_opt(p.legs().length_min()), py_opt(p.legs().length_max()));
     Err(invalid(
         "pose",
         format!("{pose:?}"),
@@ -199,30 +199,30 @@ impl PyPlatform {
 
     #[getter]
     fn name(&self) -> &str {
-        &self.inner.name
+        self.inner.name()
     }
     /// Base joints `aᵢ`, base frame, m, shape (6, 3).
     #[getter]
     fn base_joints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_out(py, &self.inner.base_joints)
+        points_out(py, self.inner.base_joints())
     }
     /// Platform joints `bᵢᴾ`, platform frame, m, shape (6, 3).
     #[getter]
     fn platform_joints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_out(py, &self.inner.platform_joints)
+        points_out(py, self.inner.platform_joints())
     }
     #[getter]
     fn payload(&self) -> PyPayload {
-        PyPayload(self.inner.payload.clone())
+        PyPayload(self.inner.payload().clone())
     }
     #[getter]
     fn legs(&self) -> PyLegs {
-        PyLegs(self.inner.legs.clone())
+        PyLegs(self.inner.legs().clone())
     }
     /// The home pose (unnamed grid axes stay here).
     #[getter]
     fn home(&self) -> PyPose {
-        PyPose::from_core(self.inner.home)
+        PyPose::from_core(*self.inner.home())
     }
 
     /// Leg lengths `|bᵢ − aᵢ|` at a pose, m, shape (6,).
@@ -403,7 +403,7 @@ impl PyPlatform {
     }
 
     fn __repr__(&self) -> String {
-        format!("Platform(name={:?})", self.inner.name)
+        format!("Platform(name={:?})", self.inner.name())
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

@@ -378,7 +378,7 @@ impl Sweep {
     ) -> PyResult<Self> {
         let columns = columns_arg(columns)?;
         let shard = shard_arg(shard)?;
-        let grid = Grid::parse(grid, &platform.home).or_raise()?;
+        let grid = Grid::parse(grid, platform.home()).or_raise()?;
         let ids = shard.range(grid.len());
         Ok(Sweep { grid, shard, ids, columns })
     }
@@ -434,7 +434,7 @@ pub(crate) fn _grid_axes<'py>(
     grid: &str,
     platform: &Bound<'py, PyPlatform>,
 ) -> PyResult<(String, Vec<AxisInfo<'py>>)> {
-    let g = Grid::parse(grid, &platform.get().inner.home).or_raise()?;
+    let g = Grid::parse(grid, platform.get().inner.home()).or_raise()?;
     let axes = g
         .axes()
         .iter()

@@ -99,11 +99,11 @@ platform_gap_deg = {}  # degrees between the two joints of a platform pair, in [
 # base_joints: 6 points [x, y, z] in the base frame, m.
 base_joints = [\n",
         );
-        for a in &platform.base_joints {
+        for a in platform.base_joints() {
             let _ = writeln!(s, "    {},", point([a.x, a.y, a.z]));
         }
         s.push_str("]\n# platform_joints: 6 points [x, y, z] in the platform frame, m.\nplatform_joints = [\n");
-        for b in &platform.platform_joints {
+        for b in platform.platform_joints() {
             let _ = writeln!(s, "    {},", point([b.x, b.y, b.z]));
         }
         s.push_str("]\n\n");
@@ -145,7 +145,7 @@ damping = {}       # delta, N s/m, >= 0 (here xi = delta/k = {} s)
 ",
         per_leg(&l.stiffness),
         per_leg(&l.damping),
-        num(platform.legs.proportional_xi().unwrap_or(f64::NAN)),
+        num(platform.legs().proportional_xi().unwrap_or(f64::NAN)),
         opt(l.length_min, "length_min"),
         opt(l.length_max, "length_max")
     );
@@ -187,6 +187,6 @@ mod tests {
             assert_eq!(text.lines().any(|l| l == "[geometry.symmetric]"), symmetric);
         }
         let p = Platform::from_toml_str(&platform_file(false, "hydraulic-6-6")).unwrap();
-        assert_eq!(p.name, "hydraulic-6-6");
+        assert_eq!(p.name(), "hydraulic-6-6");
     }
 }

@@ -30,7 +30,7 @@ pub(crate) fn run(args: &InspectArgs) -> Result<()> {
 /// Parse `--pose`: the grid syntax, every named axis a single value (unnamed axes at home).
 /// Returns the coordinates (m, deg).
 pub(crate) fn parse_pose(spec: &str, platform: &Platform) -> Result<[f64; 6]> {
-    let grid = Grid::parse(spec, &platform.home).map_err(|e| input_error(format!("--pose {spec:?}: {e}")))?;
+    let grid = Grid::parse(spec, platform.home()).map_err(|e| input_error(format!("--pose {spec:?}: {e}")))?;
     if let Some((name, a)) = AXES.iter().zip(grid.axes()).find(|(_, a)| a.count != 1) {
         return Err(input_error(format!(
             "--pose {spec:?}: axis {name} has {} values; inspect takes one value per axis (e.g. {name}=0.01)",
@@ -68,7 +68,7 @@ fn eigenstiffness_json(m: &Mat6) -> Result<Json> {
 /// The JSON object of `inspect --json`. Non-finite numbers (an infinite pitch or condition
 /// number) are `null`, as JSON has no infinity; `translation` flags the infinite pitches.
 pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &Analysis) -> Result<Json> {
-    let xi = platform.legs.proportional_xi();
+    let xi = platform.legs().proportional_xi();
     let freqs = a.modes.frequencies_hz();
     let screws: Vec<Json> = (0..6)
         .map(|i| {
@@ -90,7 +90,7 @@ pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: 
         None => None,
     };
     Ok(json!({
-        "platform": platform.name,
+        "platform": platform.name(),
         "frame": frame.name(),
         "frame_origin_m": a.frame.origin.iter().copied().collect::<Vec<f64>>(),
         "pose": {
@@ -153,8 +153,8 @@ fn fmt_eig(z: &Complex) -> String {
 /// The readable report.
 pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &Analysis) -> Result<String> {
     let mut s = String::new();
-    let xi = platform.legs.proportional_xi();
-    let _ = writeln!(s, "platform {:?}", platform.name);
+    let xi = platform.legs().proportional_xi();
+    let _ = writeln!(s, "platform {:?}", platform.name());
     let _ = writeln!(
         s,
         "pose     x={} m, y={} m, z={} m, roll={} deg, pitch={} deg, yaw={} deg",
@@ -166,8 +166,8 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
     let _ = writeln!(
         s,
         "legs     stroke [{}, {}] m, stiffness k (N/m), damping delta (N s/m)",
-        stroke(platform.legs.length_min),
-        stroke(platform.legs.length_max)
+        stroke(platform.legs().length_min()),
+        stroke(platform.legs().length_max())
     );
     for i in 0..6 {
         let _ = writeln!(
@@ -176,8 +176,8 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
             i + 1,
             a.legs.lengths[i],
             if a.legs.in_stroke[i] { "in stroke" } else { "OUT OF STROKE" },
-            platform.legs.stiffness[i],
-            platform.legs.damping[i]
+            platform.legs().stiffness()[i],
+            platform.legs().damping()[i]
         );
     }
     let _ = writeln!(

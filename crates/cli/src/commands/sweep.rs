@@ -48,12 +48,12 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
         return Err(input_error(format!(
             "--grid {:?}: the grid is empty; name at least one axis (e.g. --grid z={} for the home pose alone), or leave --grid out for the default grid {}",
             args.grid,
-            platform.home.position.z,
+            platform.home().position.z,
             cli::DEFAULT_GRID
         )));
     }
     let grid =
-        Grid::parse(&args.grid, &platform.home).map_err(|e| input_error(format!("--grid {:?}: {e}", args.grid)))?;
+        Grid::parse(&args.grid, platform.home()).map_err(|e| input_error(format!("--grid {:?}: {e}", args.grid)))?;
     let shard = match args.shard {
         None => Shard::whole(),
         Some(ShardArg::Fixed(s)) => s,
@@ -104,8 +104,8 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
         bar.set_style(progress_style());
         bar
     };
-    let xi = platform.legs.proportional_xi();
-    let stiffness = platform.legs.stiffness;
+    let xi = platform.legs().proportional_xi();
+    let stiffness = *platform.legs().stiffness();
     let evaluator = Evaluator::for_columns(platform, args.model.frame, columns);
     let result = match opened {
         Opened::Parquet(w) => sweep(&evaluator, &grid, ids, &pool, *w, &progress, &stop),
@@ -323,7 +323,7 @@ mod tests {
 
     fn setup() -> (Evaluator, Grid, rayon::ThreadPool) {
         let p = Platform::default();
-        let grid = Grid::parse("x=-0.1:0.1:3,y=-0.1:0.1:3,yaw=-10:10:5", &p.home).unwrap();
+        let grid = Grid::parse("x=-0.1:0.1:3,y=-0.1:0.1:3,yaw=-10:10:5", p.home()).unwrap();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         (Evaluator::new(p, FrameChoice::Com), grid, pool)
     }
@@ -347,7 +347,7 @@ mod tests {
     #[test]
     fn many_windows_arrive_in_order_on_one_and_two_threads() {
         let p = Platform::default();
-        let grid = Grid::parse("x=-0.3:0.3:31,y=-0.3:0.3:31,yaw=-20:20:200", &p.home).unwrap();
+        let grid = Grid::parse("x=-0.3:0.3:31,y=-0.3:0.3:31,yaw=-20:20:200", p.home()).unwrap();
         let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
         let ids = 77..grid.len() - 5;
         assert!(ids.end - ids.start > (QUEUED as u64 + 3) * WINDOW_POSES);
@@ -421,7 +421,7 @@ mod tests {
         let p = Platform::default();
         let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
         assert!(fast.is_fast());
-        let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", &p.home).unwrap();
+        let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", p.home()).unwrap();
         let mut whole = Vec::new();
         fast.evaluate_ids(&big, 0..big.len(), &mut whole).unwrap();
         let want = layout.prepare(&whole);

@@ -67,7 +67,7 @@ pub(crate) mod tests {
     /// Rows of every kind: reachable and not, modes included.
     pub(crate) fn many_rows() -> Vec<Row> {
         let p = stewart_vib::Platform::default();
-        let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.3:0.3:5,yaw=-40:40:3", &p.home).unwrap();
+        let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.3:0.3:5,yaw=-40:40:3", p.home()).unwrap();
         let e = stewart_vib::Evaluator::new(p, stewart_vib::FrameChoice::Com);
         (0..grid.len()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect()
     }

@@ -31,7 +31,7 @@ fn init_writes_a_file_with_o() {
     bin().args(["init", "--symmetric", "--name", "mine", "-o"]).arg(&path).assert().success().stdout("");
     assert_eq!(files(dir.path()), ["p.toml"]);
     let p = Platform::from_path(&path).unwrap();
-    assert_eq!(p.name, "mine");
+    assert_eq!(p.name(), "mine");
     // and the sweep reads it, recording it in the metadata
     let out = dir.path().join("m.parquet");
     bin().args(["--grid", "x=0:0.01:3", "-q", "--platform"]).arg(&path).arg("--out").arg(&out).assert().success();

@@ -96,7 +96,7 @@ fn non_proportional_damping_has_null_margin() {
     let text = text.replace("damping = 8e4", "damping = [8e4, 8e4, 9e4, 8e4, 7e4, 8e4]");
     std::fs::write(&path, &text).unwrap();
     let p = Platform::from_toml_str(&text).unwrap();
-    assert!(p.legs.proportional_xi().is_none());
+    assert!(p.legs().proportional_xi().is_none());
     let arg = path.to_str().unwrap();
     check(&p, &["--platform", arg], "x=0.02", [0.02, 0.0, 0.6, 0.0, 0.0, 0.0], "com");
     let j = json(&["--platform", arg]);

@@ -56,7 +56,7 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
 
     // rows in pose-id order, equal to the core library's full evaluation of the same poses
     let platform = Platform::default();
-    let grid = Grid::parse(GRID, &platform.home).unwrap();
+    let grid = Grid::parse(GRID, platform.home()).unwrap();
     assert_eq!(t.rows.len() as u64, grid.len());
     assert_eq!(pq.meta.file_metadata().num_rows(), 140);
     let e = Evaluator::new(platform.clone(), FrameChoice::Com);

@@ -2,6 +2,7 @@
 //! instance, warm starts, hard spectra.
 
 use super::*;
+use crate::fast::Isa;
 use nalgebra::{Matrix6, SymmetricEigen};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -125,7 +126,7 @@ fn tridiagonal_form_keeps_the_eigenvalues() {
             ss.push(s);
             ts.push(if j == 5 { Mat6::from_diagonal(&t.diagonal()) } else { t });
         }
-        let lanes = pulp::Arch::new().dispatch(Reduce(&ss, &ts));
+        let lanes = Isa::detect().dispatch(Reduce(&ss, &ts));
         for (j, (ls, lt)) in lanes.iter().enumerate() {
             for (m, tri) in [(&ss[j], ls), (&ts[j], lt)] {
                 let alone = tridiagonalize(m);
@@ -192,7 +193,7 @@ fn lanes_give_the_scalar_extremes_bit_for_bit() {
             m.push(-s);
         }
         let live = 1 + i % MAX_LANES;
-        let got = pulp::Arch::new().dispatch(Extremes { a: &a, m: &m, starts: &starts, live });
+        let got = Isa::detect().dispatch(Extremes { a: &a, m: &m, starts: &starts, live });
         for (j, g) in got.iter().enumerate() {
             if j < live {
                 assert!(g.is_some(), "{i}: lane {j} did not settle");

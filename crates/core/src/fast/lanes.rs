@@ -19,10 +19,52 @@ use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use pulp::Simd;
 
-/// The most lanes of the instruction sets dispatched to: 4 with AVX2 (pulp's `x86-v3`). Its
-/// `x86-v4` feature (AVX-512, 8 lanes) is not enabled: measured here, no faster. Enabling it
-/// fails the build (the assertion in [`F::load`]) rather than a run.
+/// The most lanes of the instruction sets dispatched to: 4 with AVX2 (pulp's `x86-v3`).
+/// AVX-512 (pulp's `x86-v4`, 8 lanes) is not dispatched to even when a dependency enables
+/// that feature ([`Isa`] caps the choice at AVX2): measured here, it was no faster.
 pub(crate) const MAX_LANES: usize = 4;
+
+/// The instruction set the lane code runs on: AVX2 when the CPU has it, else the scalar
+/// instance (one lane); on other architectures pulp's own choice. Unlike [`pulp::Arch`],
+/// never an instruction set with more than [`MAX_LANES`] lanes, so that enabling pulp's
+/// `x86-v4` anywhere in the dependency graph changes neither the build nor the bits.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Isa {
+    /// One lane, plain `f64` arithmetic.
+    Scalar,
+    /// AVX2, four lanes.
+    #[cfg(target_arch = "x86_64")]
+    V3(pulp::x86::V3),
+    /// pulp's detection (NEON: two lanes).
+    #[cfg(not(target_arch = "x86_64"))]
+    Native(pulp::Arch),
+}
+
+impl Isa {
+    /// The best instruction set of this CPU, up to AVX2.
+    pub(crate) fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            pulp::x86::V3::try_new().map_or(Isa::Scalar, Isa::V3)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Isa::Native(pulp::Arch::new())
+        }
+    }
+
+    /// `op` compiled for this instruction set.
+    #[inline(always)]
+    pub(crate) fn dispatch<Op: pulp::WithSimd>(self, op: Op) -> Op::Output {
+        match self {
+            Isa::Scalar => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+            #[cfg(target_arch = "x86_64")]
+            Isa::V3(s) => pulp::Simd::vectorize(s, op),
+            #[cfg(not(target_arch = "x86_64"))]
+            Isa::Native(a) => a.dispatch(op),
+        }
+    }
+}
 
 /// One `f64` per lane.
 #[derive(Clone, Copy)]
@@ -247,7 +289,7 @@ mod tests {
 
     #[test]
     fn lanes_are_ieee_lane_by_lane_on_every_instruction_set() {
-        pulp::Arch::new().dispatch(Check);
-        pulp::Scalar::new().vectorize(Check);
+        Isa::detect().dispatch(Check);
+        Isa::Scalar.dispatch(Check);
     }
 }

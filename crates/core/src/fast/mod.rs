@@ -45,6 +45,7 @@ use crate::math::{Mat6, Vec3};
 use crate::platform::{Payload, Platform};
 use crate::pose::Pose;
 use extreme::kernel_lanes;
+pub(crate) use lanes::Isa;
 use lanes::{F, M, MAX_LANES};
 use tridiagonal::{Lower, lane_matrix};
 
@@ -123,7 +124,7 @@ pub(crate) struct Kernel {
     frame: FrameChoice,
     payload: Payload,
     /// The instruction set the sweep runs on (AVX2 when the CPU has it, else scalar).
-    pub(crate) arch: pulp::Arch,
+    pub(crate) arch: Isa,
 }
 
 /// Poses located, one per lane: the rotation `R` of each pose, and its legs
@@ -155,7 +156,7 @@ impl Kernel {
             inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),
             frame,
             payload: p.payload.clone(),
-            arch: pulp::Arch::new(),
+            arch: Isa::detect(),
         })
     }
 

@@ -6,17 +6,23 @@ use crate::math::{Mat6, Vec3, Wrench};
 use crate::platform::Platform;
 use crate::pose::Pose;
 
-/// Leg stiffness, damping and stroke.
+/// Leg stiffness, damping and stroke, validated: built by [`Legs::new`] and changed by the
+/// `with_*` methods, which check the new values, so a `Legs` is always valid.
+///
+/// ```compile_fail
+/// // the fields are private: no struct literal, no assignment around the checks
+/// let legs = stewart_vib::Legs { stiffness: [-1.0; 6], damping: [0.0; 6], length_min: None, length_max: None };
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Legs {
     /// Axial stiffness `kᵢ` of each leg, N/m, > 0.
-    pub stiffness: [f64; 6],
+    pub(crate) stiffness: [f64; 6],
     /// Viscous damping `δᵢ` of each leg, N s/m, ≥ 0.
-    pub damping: [f64; 6],
+    pub(crate) damping: [f64; 6],
     /// Shortest allowed leg length, m.
-    pub length_min: Option<f64>,
+    pub(crate) length_min: Option<f64>,
     /// Longest allowed leg length, m.
-    pub length_max: Option<f64>,
+    pub(crate) length_max: Option<f64>,
 }
 
 impl Legs {
@@ -65,6 +71,41 @@ impl Legs {
         Ok(Legs { stiffness, damping, length_min, length_max })
     }
 
+    /// Axial stiffness `kᵢ` of each leg, N/m (> 0).
+    pub fn stiffness(&self) -> &[f64; 6] {
+        &self.stiffness
+    }
+
+    /// Viscous damping `δᵢ` of each leg, N s/m (≥ 0).
+    pub fn damping(&self) -> &[f64; 6] {
+        &self.damping
+    }
+
+    /// Shortest allowed leg length, m (`None`: no lower stroke limit).
+    pub fn length_min(&self) -> Option<f64> {
+        self.length_min
+    }
+
+    /// Longest allowed leg length, m (`None`: no upper stroke limit).
+    pub fn length_max(&self) -> Option<f64> {
+        self.length_max
+    }
+
+    /// These legs with other stiffnesses, N/m, validated as [`Legs::new`] does.
+    pub fn with_stiffness(&self, stiffness: [f64; 6]) -> Result<Self> {
+        Legs::new(stiffness, self.damping, self.length_min, self.length_max)
+    }
+
+    /// These legs with other dampings, N s/m, validated as [`Legs::new`] does.
+    pub fn with_damping(&self, damping: [f64; 6]) -> Result<Self> {
+        Legs::new(self.stiffness, damping, self.length_min, self.length_max)
+    }
+
+    /// These legs with another stroke, m, validated as [`Legs::new`] does.
+    pub fn with_stroke(&self, length_min: Option<f64>, length_max: Option<f64>) -> Result<Self> {
+        Legs::new(self.stiffness, self.damping, length_min, length_max)
+    }
+
     /// `ξ = δ/k` when it is the same for every leg (relative tolerance `1e-12`): the paper's
     /// proportional case `D = ξK`. `None` otherwise.
     pub fn proportional_xi(&self) -> Option<f64> {
@@ -87,6 +128,7 @@ impl Legs {
 
 /// The legs at one pose, everything in the base frame.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct LegState {
     /// Base joints `aᵢ`, m.
     pub base_joints: [Vec3; 6],

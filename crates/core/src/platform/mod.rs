@@ -14,21 +14,30 @@ use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile
 pub use legs::{LegState, Legs, MIN_LEG_LENGTH};
 pub use payload::Payload;
 
-/// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose.
+/// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose — validated as a
+/// whole: built by [`Platform::new`] or from a platform file, and changed only by the
+/// `with_*` methods, which check the result again (a new stroke or geometry must still
+/// hold the platform at home).
+///
+/// ```compile_fail
+/// let mut platform = stewart_vib::Platform::default();
+/// platform.legs = platform.legs().with_stroke(Some(5.0), None).unwrap(); // private: use `with_legs`
+/// ```
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::struct_field_names, reason = "`platform_joints` is the platform file's name for them")]
 pub struct Platform {
     /// For reports and metadata.
-    pub name: String,
+    pub(crate) name: String,
     /// Base joints `aᵢ`, base frame, m.
-    pub base_joints: [Vec3; 6],
+    pub(crate) base_joints: [Vec3; 6],
     /// Platform joints `bᵢᴾ`, platform frame, m.
-    pub platform_joints: [Vec3; 6],
+    pub(crate) platform_joints: [Vec3; 6],
     /// The moving body.
-    pub payload: Payload,
+    pub(crate) payload: Payload,
     /// The six legs.
-    pub legs: Legs,
+    pub(crate) legs: Legs,
     /// Home pose: unnamed grid axes stay here.
-    pub home: Pose,
+    pub(crate) home: Pose,
 }
 
 impl Platform {
@@ -66,9 +75,57 @@ impl Platform {
         Ok(p)
     }
 
+    /// The name, for reports and metadata.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Base joints `aᵢ`, base frame, m.
+    pub fn base_joints(&self) -> &[Vec3; 6] {
+        &self.base_joints
+    }
+
+    /// Platform joints `bᵢᴾ`, platform frame, m.
+    pub fn platform_joints(&self) -> &[Vec3; 6] {
+        &self.platform_joints
+    }
+
+    /// The moving body.
+    pub fn payload(&self) -> &Payload {
+        &self.payload
+    }
+
+    /// The six legs.
+    pub fn legs(&self) -> &Legs {
+        &self.legs
+    }
+
+    /// The home pose: axes a grid does not name stay here.
+    pub fn home(&self) -> &Pose {
+        &self.home
+    }
+
     /// This platform with another home pose, validated as [`Platform::new`] does.
     pub fn with_home(self, home: Pose) -> Result<Self> {
         Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)
+    }
+
+    /// This platform with other legs, validated as [`Platform::new`] does (the home pose
+    /// must be inside the new stroke).
+    pub fn with_legs(self, legs: Legs) -> Result<Self> {
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)
+    }
+
+    /// This platform carrying another payload, validated as [`Platform::new`] does.
+    pub fn with_payload(self, payload: Payload) -> Result<Self> {
+        Platform::new(self.name, self.base_joints, self.platform_joints, payload, self.legs, self.home)
+    }
+
+    /// This platform under another name.
+    #[must_use]
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
     }
 
     /// The home pose must be one the platform can stand in: every leg inside its stroke,

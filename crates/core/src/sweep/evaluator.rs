@@ -87,7 +87,7 @@ impl Evaluator {
     #[cfg(feature = "internals")]
     pub fn with_scalar_lanes(mut self) -> Self {
         if let Some(k) = &mut self.kernel {
-            k.arch = pulp::Arch::Scalar;
+            k.arch = crate::fast::Isa::Scalar;
         }
         self
     }
