@@ -14,28 +14,28 @@ const GRID: &str = "x=-0.1:0.1:10,y=-0.1:0.1:10,yaw=-10:10:10";
 fn per_pose(c: &mut Criterion) {
     let p = Platform::default();
     let g = Grid::parse(GRID, p.home()).unwrap();
-    let coords: Vec<[f64; 6]> = (0..g.len()).map(|i| g.coordinates(i)).collect();
+    let coords: Vec<[f64; 6]> = (0..g.pose_count()).map(|i| g.coordinates_deg(i)).collect();
     let mut group = c.benchmark_group("kernel");
     group.throughput(Throughput::Elements(coords.len() as u64));
     for (name, ev) in [
-        ("full analysis (baseline)", Evaluator::new(p.clone(), FrameChoice::Com)),
-        ("fast kernel, com frame", Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS)),
-        ("fast kernel, base frame", Evaluator::for_columns(p.clone(), FrameChoice::Base, &DEFAULT_COLUMNS)),
+        ("full analysis (baseline)", Evaluator::reference(p.clone(), FrameChoice::Com)),
+        ("fast kernel, com frame", Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS)),
+        ("fast kernel, base frame", Evaluator::new(p.clone(), FrameChoice::Base, &DEFAULT_COLUMNS)),
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                for i in 0..g.len() {
+                for i in 0..g.pose_count() {
                     black_box(ev.evaluate_id(&g, i).unwrap());
                 }
             });
         });
     }
-    let warm = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
+    let warm = Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
     let mut rows = Vec::with_capacity(coords.len());
     group.bench_function("fast kernel, com frame, warm-started (evaluate_ids)", |b| {
         b.iter(|| {
             rows.clear();
-            warm.evaluate_ids(&g, 0..g.len(), &mut rows).unwrap();
+            warm.evaluate_ids(&g, 0..g.pose_count(), &mut rows).unwrap();
             black_box(&rows);
         });
     });

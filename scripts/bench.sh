@@ -6,7 +6,7 @@
 #   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
 #   and benches/numpy_baseline.py (vectorised numpy, compute only),
 # measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, times the kernel alone on one
-# thread (crates/core/examples/kernel_loop: warm, cold, full analysis), and cross-checks the
+# thread (benches/kernel_loop.rs: warm, cold, full analysis), and cross-checks the
 # numpy baseline against the CLI's Parquet on a small grid with unreachable poses.
 # Prints a Markdown table and writes it to target/bench/report.md. Takes ~5-8 minutes on
 # 2 cores. Exits non-zero if the cross-check fails.
@@ -48,8 +48,8 @@ step "cargo build --release -p stewart-sweep"
 cargo build --release --locked -p stewart-sweep 2>>"$log"
 bin=target/release/stewart-sweep
 
-step "cargo build --release -p stewart-vib --features internals --example kernel_loop"
-cargo build --release --locked -p stewart-vib --features internals --example kernel_loop 2>>"$log"
+step "cargo build --release -p stewart-vib-workspace --example kernel_loop"
+cargo build --release --locked -p stewart-vib-workspace --example kernel_loop 2>>"$log"
 kernel_bin=target/release/examples/kernel_loop
 
 # --- (b) venv --------------------------------------------------------------------------
@@ -165,7 +165,7 @@ kernel() {
   kernel_rate=$best
 }
 us() { awk -v r="$1" 'BEGIN { printf "%.2f", 1e6 / r }'; }
-step "kernel alone (examples/kernel_loop), 1 thread, 5e5 poses"
+step "kernel alone (benches/kernel_loop.rs), 1 thread, 5e5 poses"
 kernel fast
 k_warm=$kernel_rate
 kernel cold

@@ -23,8 +23,23 @@ step "cargo clippy (warnings denied)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
 step "Rust tests (nextest) and doctests"
-cargo nextest run --workspace --exclude stewart-vib-py --locked --no-fail-fast
-cargo test --workspace --exclude stewart-vib-py --locked --doc
+# stewart-vib-x86-v4-check enables pulp's x86-v4: in a workspace run it would switch every
+# crate to it (feature unification), so it runs on its own below
+cargo nextest run --workspace --exclude stewart-vib-py --exclude stewart-vib-x86-v4-check --locked --no-fail-fast
+cargo test --workspace --exclude stewart-vib-py --exclude stewart-vib-x86-v4-check --locked --doc
+
+step "a build with pulp's x86-v4 enabled: compiles, and the default build's bits"
+STEWART_SWEEP_BIN="$root/target/debug/stewart-sweep" \
+  cargo nextest run -p stewart-vib-x86-v4-check --locked --no-fail-fast --success-output final
+
+step "the core crate as published: cargo publish --dry-run, doctests of the unpacked crate"
+# The packaged crate is its own workspace, without our profiles: give it the same dev
+# profile so that the dependencies already built are reused.
+same_profile=(--config 'profile.dev.opt-level=3' --config 'profile.dev.debug="line-tables-only"'
+  --config 'profile.dev.package."*".opt-level=3' --config 'profile.dev.package."*".debug=false')
+cargo publish -p stewart-vib --dry-run --allow-dirty --locked "${same_profile[@]}"
+CARGO_TARGET_DIR="$root/target" cargo test --doc --locked "${same_profile[@]}" \
+  --manifest-path target/package/stewart-vib-"$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)"/Cargo.toml
 
 if [ -f crates/py/pyproject.toml ]; then
   step "Python wheel and pytest"

@@ -187,7 +187,7 @@ fn bad_grids_shards_columns_and_poses_are_errors() {
     }
     let e = parse_columns("default,bogus").unwrap_err().to_string();
     assert!(e.contains("bogus"), "{e}");
-    let e = Pose::try_from_array([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]).unwrap_err().to_string();
+    let e = Pose::try_from_array_rad([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]).unwrap_err().to_string();
     assert!(e.contains("pose y"), "{e}");
     let e = "sideways".parse::<stewart_vib::FrameChoice>().unwrap_err().to_string();
     assert!(e.contains("sideways"), "{e}");
@@ -197,23 +197,25 @@ fn bad_grids_shards_columns_and_poses_are_errors() {
 fn grid_values_are_by_index_and_in_c_order() {
     let home = *Platform::default().home();
     let g = Grid::parse("x=-0.1:0.1:3,yaw=0:10:2", &home).unwrap();
-    assert_eq!(g.len(), 6);
+    assert_eq!(g.pose_count(), 6);
     // yaw fastest; z stays at home 0.6
-    let c: Vec<[f64; 6]> = (0..6).map(|i| g.coordinates(i)).collect();
+    let c: Vec<[f64; 6]> = (0..6).map(|i| g.coordinates_deg(i)).collect();
     assert_eq!(c[0], [-0.1, 0.0, 0.6, 0.0, 0.0, 0.0]);
     assert_eq!(c[1], [-0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
     assert_eq!(c[2], [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]);
     assert_eq!(c[5], [0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
     // by index: the 7th of 0:0.7:8 is exactly 0.6, not an accumulated 0.1+…
     let g = Grid::parse("x=0:0.7:8", &home).unwrap();
-    assert_eq!(g.coordinates(6)[0], 0.7 * 6.0 / 7.0);
+    assert_eq!(g.coordinates_deg(6)[0], 0.7 * 6.0 / 7.0);
     // every axis, ids past 2³² (64-bit division there): the index of each axis from the id
     // by counting through the strides, and each value `start + (stop − start)·i/(n − 1)`
     let g = Grid::parse("x=-1:1:7,y=0.25,z=0.5:0.7:1013,roll=-3:3:3,pitch=-2:2:65537,yaw=0:5:11", &home).unwrap();
     let counts: Vec<u64> = g.axes().iter().map(|a| a.count).collect();
     let strides: Vec<u64> = (0..6).map(|i| counts[i + 1..].iter().product()).collect();
-    assert!(g.len() > 1 << 32);
-    for id in [0, 1, 10, 11, 12, 720_906, (1 << 32) - 1, 1 << 32, (1 << 32) + 12_345, g.len() / 2, g.len() - 1] {
+    assert!(g.pose_count() > 1 << 32);
+    for id in
+        [0, 1, 10, 11, 12, 720_906, (1 << 32) - 1, 1 << 32, (1 << 32) + 12_345, g.pose_count() / 2, g.pose_count() - 1]
+    {
         let want: Vec<f64> = (0..6)
             .map(|i| {
                 let a = &g.axes()[i];
@@ -221,7 +223,7 @@ fn grid_values_are_by_index_and_in_c_order() {
                 if a.count == 1 { a.start } else { a.start + (a.stop - a.start) * (k as f64) / ((a.count - 1) as f64) }
             })
             .collect();
-        assert_eq!(g.coordinates(id).to_vec(), want, "id {id}");
+        assert_eq!(g.coordinates_deg(id).to_vec(), want, "id {id}");
     }
     // shards partition the ids
     let total = 1001;

@@ -11,14 +11,14 @@ use crate::common::{random_platform, rng};
 /// full analysis; returns the number of reachable poses.
 fn compare(p: &Platform, frame: FrameChoice, spec: &str) -> usize {
     let g = Grid::parse(spec, p.home()).unwrap();
-    let fast = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
-    let full = Evaluator::new(p.clone(), frame);
+    let fast = Evaluator::new(p.clone(), frame, &DEFAULT_COLUMNS);
+    let full = Evaluator::reference(p.clone(), frame);
     assert!(fast.is_fast() && !full.is_fast());
     let mut warm = Vec::new();
-    fast.evaluate_ids(&g, 0..g.len(), &mut warm).unwrap();
-    assert_eq!(warm.len() as u64, g.len());
+    fast.evaluate_ids(&g, 0..g.pose_count(), &mut warm).unwrap();
+    assert_eq!(warm.len() as u64, g.pose_count());
     let mut reachable = 0;
-    for id in 0..g.len() {
+    for id in 0..g.pose_count() {
         let b = full.evaluate_id(&g, id).unwrap();
         reachable += usize::from(b.reachable);
         for (a, how) in [(fast.evaluate_id(&g, id).unwrap(), "cold"), (warm[id as usize].clone(), "warm")] {
@@ -30,7 +30,7 @@ fn compare(p: &Platform, frame: FrameChoice, spec: &str) -> usize {
 
 fn same_values(a: &Row, b: &Row, frame: FrameChoice, how: &str) {
     let id = b.pose_id;
-    assert_eq!((a.pose_id, a.coordinates, a.leg_lengths), (b.pose_id, b.coordinates, b.leg_lengths));
+    assert_eq!((a.pose_id, a.coordinates_deg, a.leg_lengths), (b.pose_id, b.coordinates_deg, b.leg_lengths));
     assert_eq!(a.reachable, b.reachable);
     for col in DEFAULT_COLUMNS {
         match (a.value(col), b.value(col)) {
@@ -72,11 +72,11 @@ fn fast_kernel_equals_the_full_analysis_in_every_frame() {
 #[test]
 fn the_fast_kernel_is_used_only_where_it_can_serve() {
     let p = Platform::default();
-    assert!(Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("legs").unwrap()).is_fast());
-    assert!(!Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
+    assert!(Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("legs").unwrap()).is_fast());
+    assert!(!Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
     let mut r = rng(61);
     let np = random_platform(&mut r, false);
-    assert!(!Evaluator::for_columns(np, FrameChoice::Com, &DEFAULT_COLUMNS).is_fast());
+    assert!(!Evaluator::new(np, FrameChoice::Com, &DEFAULT_COLUMNS).is_fast());
 }
 
 /// A grid with unreachable poses inside warm-start blocks and lines of several lengths.
@@ -92,10 +92,10 @@ fn rows(ev: &Evaluator, g: &Grid, ids: std::ops::Range<u64>) -> Vec<Row> {
 fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
     let p = Platform::default();
     let g = Grid::parse(SPLIT_GRID, p.home()).unwrap();
-    let n = g.len();
+    let n = g.pose_count();
     let mut r = rng(62);
     for frame in [FrameChoice::Com, FrameChoice::Base] {
-        let ev = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
+        let ev = Evaluator::new(p.clone(), frame, &DEFAULT_COLUMNS);
         let whole = rows(&ev, &g, 0..n);
         let reachable = whole.iter().filter(|r| r.reachable).count();
         assert!(reachable > 100 && reachable < whole.len(), "{reachable} of {n} reachable");
@@ -128,12 +128,12 @@ fn evaluate_ids_gives_the_same_rows_for_any_split_of_the_ids() {
 fn evaluate_ids_warm_starts_and_every_iteration_settles() {
     let p = Platform::default();
     let g = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:5,yaw=-10:10:40", p.home()).unwrap();
-    let ev = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
+    let ev = Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
     reset_iteration_stats();
-    let cold: Vec<Row> = (0..g.len()).map(|id| ev.evaluate_id(&g, id).unwrap()).collect();
+    let cold: Vec<Row> = (0..g.pose_count()).map(|id| ev.evaluate_id(&g, id).unwrap()).collect();
     let cold_stats = iteration_stats();
     reset_iteration_stats();
-    let warm = rows(&ev, &g, 0..g.len());
+    let warm = rows(&ev, &g, 0..g.pose_count());
     let warm_stats = iteration_stats();
     for (a, b) in warm.iter().zip(&cold) {
         same_values(a, b, FrameChoice::Com, "warm vs cold");
@@ -153,9 +153,9 @@ fn evaluate_ids_warm_starts_and_every_iteration_settles() {
 fn evaluate_ids_errors_and_the_full_analysis_path() {
     let p = Platform::default();
     let g = Grid::parse("x=-0.3:0.3:5,yaw=-10:10:5", p.home()).unwrap();
-    let n = g.len();
+    let n = g.pose_count();
     // the full-analysis path (mode columns): per pose, the same rows as `evaluate`
-    let modes = Evaluator::for_columns(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap());
+    let modes = Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap());
     let got = rows(&modes, &g, 3..n);
     let want: Vec<Row> = (3..n).map(|id| modes.evaluate_id(&g, id).unwrap()).collect();
     assert!(got == want);
@@ -163,7 +163,7 @@ fn evaluate_ids_errors_and_the_full_analysis_path() {
         got.iter().any(|r| !r.reachable) && got.iter().any(|r| r.values.as_ref().is_some_and(|v| v.modes.is_some()))
     );
     // ids beyond the grid: an error naming them, `out` untouched
-    for ev in [&modes, &Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS)] {
+    for ev in [&modes, &Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS)] {
         let mut out = rows(ev, &g, 0..2);
         let err = ev.evaluate_ids(&g, n - 1..n + 1, &mut out).unwrap_err().to_string();
         assert!(err.contains("pose ids") && err.contains(&format!("{}", n + 1)), "{err}");
@@ -196,27 +196,30 @@ fn evaluate_table_equals_evaluate_pose_by_pose() {
         })
         .collect();
     let evaluators = [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform]
-        .map(|f| Evaluator::for_columns(p.clone(), f, &DEFAULT_COLUMNS))
+        .map(|f| Evaluator::new(p.clone(), f, &DEFAULT_COLUMNS))
         .into_iter()
-        .chain([Evaluator::new(p.clone(), FrameChoice::Com)]);
+        .chain([Evaluator::reference(p.clone(), FrameChoice::Com)]);
     for ev in evaluators {
         // one pose on its own; its pose columns as the table gives them
-        let one =
-            |id: u64, c: &[f64; 6]| Row { coordinates: *c, ..ev.evaluate(id, &Pose::from_coordinates(c)).unwrap() };
+        let one = |id: u64, c: &[f64; 6]| {
+            let mut row = ev.evaluate(id, &Pose::from_array_deg(c)).unwrap();
+            row.coordinates_deg = *c;
+            row
+        };
         for n in [0, 1, 3, 4, 5, 203] {
             let mut got = vec![one(99, &coords[0])];
-            ev.evaluate_table(7, &coords[..n], &mut got).unwrap();
+            ev.evaluate_table_deg(7, &coords[..n], &mut got).unwrap();
             let want: Vec<Row> = coords[..n].iter().zip(7..).map(|(c, id)| one(id, c)).collect();
             assert!(got[1..] == want[..], "{} poses, fast {}, {}", n, ev.is_fast(), ev.frame().name());
         }
         let mut all = Vec::new();
-        ev.evaluate_table(0, &coords, &mut all).unwrap();
+        ev.evaluate_table_deg(0, &coords, &mut all).unwrap();
         assert!(all.iter().any(|r| !r.reachable) && all.iter().any(|r| r.values.is_some()));
         let mut bad = coords[..9].to_vec();
         bad[6][4] = f64::NAN;
         bad[8][0] = f64::INFINITY;
         let mut out = all.clone();
-        let err = ev.evaluate_table(100, &bad, &mut out).unwrap_err().to_string();
+        let err = ev.evaluate_table_deg(100, &bad, &mut out).unwrap_err().to_string();
         assert!(err.contains("pose 106") && err.contains("pitch"), "{err}");
         assert!(out == all);
     }
@@ -232,20 +235,20 @@ fn rows_are_the_same_bits_on_every_instruction_set() {
     let p = Platform::default();
     let g = Grid::parse("x=-0.35:0.35:9,y=-0.2:0.2:5,yaw=-30:30:37", p.home()).unwrap();
     for frame in [FrameChoice::Com, FrameChoice::Base, FrameChoice::Platform] {
-        let simd = Evaluator::for_columns(p.clone(), frame, &DEFAULT_COLUMNS);
+        let simd = Evaluator::new(p.clone(), frame, &DEFAULT_COLUMNS);
         let scalar = simd.clone().with_scalar_lanes();
-        let whole = rows(&simd, &g, 0..g.len());
-        assert!(whole == rows(&scalar, &g, 0..g.len()), "{}", frame.name());
+        let whole = rows(&simd, &g, 0..g.pose_count());
+        assert!(whole == rows(&scalar, &g, 0..g.pose_count()), "{}", frame.name());
         assert!(whole.iter().any(|r| !r.reachable) && whole.iter().filter(|r| r.reachable).count() > 500);
         for _ in 0..20 {
-            let lo = r.random_range(0..g.len());
-            let hi = r.random_range(lo..=g.len());
+            let lo = r.random_range(0..g.pose_count());
+            let hi = r.random_range(lo..=g.pose_count());
             assert!(rows(&scalar, &g, lo..hi) == whole[lo as usize..hi as usize], "{lo}..{hi}");
         }
-        let coords: Vec<[f64; 6]> = (0..g.len()).map(|id| g.coordinates(id)).collect();
+        let coords: Vec<[f64; 6]> = (0..g.pose_count()).map(|id| g.coordinates_deg(id)).collect();
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        simd.evaluate_table(0, &coords, &mut a).unwrap();
-        scalar.evaluate_table(0, &coords, &mut b).unwrap();
+        simd.evaluate_table_deg(0, &coords, &mut a).unwrap();
+        scalar.evaluate_table_deg(0, &coords, &mut b).unwrap();
         assert!(a == b, "{}", frame.name());
     }
 }

@@ -1,6 +1,7 @@
 //! Cross-crate integration tests of the core model: every quantity checked against the same
 //! quantity computed another way.
 
+mod api;
 mod common;
 mod docs;
 mod errors;

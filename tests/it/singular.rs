@@ -25,7 +25,7 @@ fn a_singular_pose_is_flagged_without_nan() {
     assert_eq!(a.overdamping.margin, Some(-4.0));
     assert!(!a.overdamping.overdamped);
     assert!(a.damped.eigenvalues.iter().all(|l| l.re.is_finite() && l.im.is_finite()));
-    let row = Evaluator::new(p.clone(), FrameChoice::Com).evaluate(0, &Pose::default()).unwrap();
+    let row = Evaluator::reference(p.clone(), FrameChoice::Com).evaluate(0, &Pose::default()).unwrap();
     for c in Column::all() {
         if let Value::Float64(Some(v)) = row.value(c) {
             assert!(!v.is_nan(), "{} is NaN", c.name());
@@ -42,9 +42,9 @@ fn a_singular_pose_is_flagged_without_nan() {
 fn no_nan_anywhere_on_a_grid_and_nulls_exactly_on_unreachable_poses() {
     let p = Platform::default();
     let g = Grid::parse("x=-0.3:0.3:9,y=-0.3:0.3:9,z=0.45:0.8:5,yaw=-40:40:3", p.home()).unwrap();
-    let ev = Evaluator::new(p, FrameChoice::Com);
+    let ev = Evaluator::reference(p, FrameChoice::Com);
     let (mut reach, mut unreach) = (0, 0);
-    for id in 0..g.len() {
+    for id in 0..g.pose_count() {
         let row = ev.evaluate_id(&g, id).unwrap();
         for c in DEFAULT_COLUMNS {
             match row.value(c) {

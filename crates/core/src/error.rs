@@ -26,14 +26,15 @@ pub enum Error {
         /// The parser's message, with its line and column.
         message: String,
     },
-    /// A file that could not be read.
-    #[error("could not read {}: {source}", path.display())]
+    /// A file that could not be read. The message carries the operating system's reason,
+    /// so [`std::error::Error::source`] is `None`: a reporter that prints the chain of
+    /// sources (`anyhow`'s `{:#}`) shows the reason once.
+    #[error("could not read {}: {error}", path.display())]
     Io {
         /// The path given.
         path: PathBuf,
         /// The operating system's reason.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A numerical routine that did not converge (never expected on valid input).
     #[error("numerical failure: {0}")]
@@ -47,6 +48,29 @@ impl Error {
     /// Shorthand for [`Error::Invalid`].
     pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
         Error::Invalid { field: field.into(), value: value.to_string(), reason: reason.into() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reason of an unreadable file appears once in the whole chain of messages (it
+    /// was printed twice: in the message and again as its source).
+    #[test]
+    fn io_error_reason_is_printed_once() {
+        let e = crate::Platform::from_path("/nonexistent-dir/hexapod.toml").unwrap_err();
+        assert!(matches!(e, Error::Io { .. }), "{e:?}");
+        let mut chain = vec![e.to_string()];
+        let mut cause = std::error::Error::source(&e);
+        while let Some(c) = cause {
+            chain.push(c.to_string());
+            cause = c.source();
+        }
+        let all = chain.join(": ");
+        let os = std::fs::read("/nonexistent-dir/hexapod.toml").unwrap_err().to_string();
+        assert_eq!(all.matches(&os).count(), 1, "{all:?}");
+        assert!(all.contains("/nonexistent-dir/hexapod.toml"), "{all:?}");
     }
 }
 

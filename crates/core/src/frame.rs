@@ -72,6 +72,7 @@ impl Frame {
 
 /// Which frame a matrix is reported in.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[non_exhaustive]
 pub enum FrameChoice {
     /// The fixed base frame.
     Base,

@@ -7,9 +7,21 @@
 //! Patterson–Lipkin eigenstiffnesses.
 //!
 //! Conventions: screws (twists) are `(ω; v)`, angular part first, `v` the velocity of the
-//! point at the frame's origin; wrenches are `(M; F)`. SI units (m, kg, s, N, rad); degrees
-//! only in a grid's text and in a map's pose columns ([`Pose::from_coordinates`]).
-//! Orientation `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. Eigenvalues are sorted ascending.
+//! point at the frame's origin; wrenches are `(M; F)`. Orientation
+//! `R = Rz(yaw)·Ry(pitch)·Rx(roll)`. Eigenvalues are sorted ascending.
+//!
+//! **Units.** SI everywhere (m, kg, s, N, rad). The one exception is named: a function,
+//! method or field whose name ends in `_deg` takes or gives `[x, y, z, roll, pitch, yaw]`
+//! with the angles in degrees — a grid's axes and a map's pose columns
+//! ([`Pose::from_xyz_rpy_deg`], [`Pose::from_array_deg`], [`Pose::to_array_deg`],
+//! [`Grid::coordinates_deg`], [`Row::coordinates_deg`], [`Evaluator::evaluate_table_deg`]).
+//! Every other angle is in radians ([`Pose::from_xyz_rpy`], [`Pose::try_from_array_rad`],
+//! [`Pose::to_array_rad`]). Other units are in the names where they are not SI base units
+//! (`frequencies_hz`, `xi_req_s`).
+//!
+//! **Validity.** Validated types cannot be made invalid from outside: [`Platform`],
+//! [`Legs`], [`Payload`], [`Grid`] and [`Shard`] have read-only fields (getters) and are
+//! changed by `with_*` methods that check again; result types are `#[non_exhaustive]`.
 //!
 //! The crate's folders say what the code is: `platform` (the model's inputs, validated),
 //! `analysis` (the reference model, per pose), `sweep` (what a map is: grid, columns,
@@ -18,7 +30,7 @@
 //! ```
 //! use stewart_vib::{FrameChoice, Platform};
 //! let platform = Platform::default();
-//! let a = platform.analyze(&platform.home, FrameChoice::Com).unwrap();
+//! let a = platform.analyze(platform.home(), FrameChoice::Com).unwrap();
 //! let f_min = a.modes.frequencies_hz()[0];
 //! assert!((f_min - 83.12).abs() < 0.01);
 //! assert!(a.overdamping.overdamped);
@@ -70,12 +82,16 @@ pub mod internals {
     };
 }
 
-/// The README's Rust example, compiled and run as a doctest.
+/// The crate README's examples, compiled and run as doctests (the project README's Rust
+/// section is the same text, checked by a test of the workspace).
 #[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
+#[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
-/// The names most programs need.
+/// The names most programs need: `use stewart_vib::prelude::*;`.
 pub mod prelude {
-    pub use crate::{Analysis, Error, FrameChoice, Mat6, Platform, Pose, Screw, Wrench};
+    pub use crate::{
+        Analysis, COLUMNS, Column, DEFAULT_COLUMNS, Error, Evaluator, FrameChoice, Grid, Legs, Mat6, Payload, Platform,
+        Pose, Row, Screw, Shard, Summary, Value, Wrench,
+    };
 }

@@ -3,7 +3,7 @@
 use crate::error::{Error, Result, finite};
 use crate::math::{Rot3, Vec3};
 
-/// The six coordinates of a pose, in the order of [`Pose::to_array`] and of a grid's
+/// The six coordinates of a pose, in the order of [`Pose::to_array_rad`] and of a grid's
 /// pose ids: `x, y, z` (m), `roll, pitch, yaw` (rad in a [`Pose`], degrees in a grid and in
 /// the pose columns of a map).
 pub const AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
@@ -31,30 +31,43 @@ impl Pose {
         Pose { position: Vec3::new(x, y, z), rotation: rotation_rpy(roll, pitch, yaw) }
     }
 
+    /// From `x, y, z` (m) and `roll, pitch, yaw` in degrees: [`Pose::from_xyz_rpy`] with
+    /// the angles converted.
+    ///
+    /// ```
+    /// use stewart_vib::Pose;
+    /// let a = Pose::from_xyz_rpy_deg(0.0, 0.0, 0.6, 0.0, 0.0, 90.0);
+    /// let b = Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    /// assert_eq!(a, b);
+    /// ```
+    pub fn from_xyz_rpy_deg(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> Self {
+        Self::from_xyz_rpy(x, y, z, roll.to_radians(), pitch.to_radians(), yaw.to_radians())
+    }
+
     /// From `[x, y, z, roll, pitch, yaw]` (m, rad); error on a non-finite entry.
-    pub fn try_from_array(a: [f64; 6]) -> Result<Self> {
+    pub fn try_from_array_rad(a: [f64; 6]) -> Result<Self> {
         for (n, v) in AXES.iter().zip(a) {
             finite(&format!("pose {n}"), v)?;
         }
         Ok(Self::from_xyz_rpy(a[0], a[1], a[2], a[3], a[4], a[5]))
     }
 
-    /// From the pose columns of a map (and the grid's axes): `[x, y, z]` in m,
-    /// `[roll, pitch, yaw]` in degrees — the one place degrees enter.
-    pub fn from_coordinates(c: &[f64; 6]) -> Self {
-        Self::from_xyz_rpy(c[0], c[1], c[2], c[3].to_radians(), c[4].to_radians(), c[5].to_radians())
+    /// From `[x, y, z, roll, pitch, yaw]` in m and degrees: a map's pose columns and a
+    /// grid's axes.
+    pub fn from_array_deg(c: &[f64; 6]) -> Self {
+        Self::from_xyz_rpy_deg(c[0], c[1], c[2], c[3], c[4], c[5])
     }
 
-    /// The pose columns of a map: `[x, y, z]` in m, `[roll, pitch, yaw]` in degrees (as
-    /// [`Pose::to_array`], the angles converted).
-    pub fn coordinates(&self) -> [f64; 6] {
-        let a = self.to_array();
+    /// `[x, y, z, roll, pitch, yaw]` in m and degrees (a map's pose columns):
+    /// [`Pose::to_array_rad`] with the angles converted.
+    pub fn to_array_deg(&self) -> [f64; 6] {
+        let a = self.to_array_rad();
         [a[0], a[1], a[2], a[3].to_degrees(), a[4].to_degrees(), a[5].to_degrees()]
     }
 
     /// `[x, y, z, roll, pitch, yaw]` (m, rad). Roll/pitch/yaw are nalgebra's `euler_angles`
     /// (pitch in `[−π/2, π/2]`).
-    pub fn to_array(&self) -> [f64; 6] {
+    pub fn to_array_rad(&self) -> [f64; 6] {
         let (r, p, y) = self.rotation.euler_angles();
         [self.position.x, self.position.y, self.position.z, r, p, y]
     }
@@ -69,7 +82,7 @@ impl Pose {
         if self.position.iter().chain(self.rotation.matrix().iter()).all(|v| v.is_finite()) {
             Ok(())
         } else {
-            Err(Error::invalid("pose", format!("{:?}", self.to_array()), "must be finite"))
+            Err(Error::invalid("pose", format!("{:?}", self.to_array_rad()), "must be finite"))
         }
     }
 }

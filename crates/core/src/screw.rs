@@ -15,6 +15,7 @@ pub fn reciprocal_product(a: &Screw, b: &Screw) -> f64 {
 
 /// The geometry of a twist `s = (ω; v)`: its axis, pitch and magnitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct ScrewAxis {
     /// Unit direction of the axis (of `ω`, or of `v` for a pure translation).
     pub direction: Vec3,

@@ -165,7 +165,7 @@ pub(crate) fn pose_arg_array(obj: &Bound<'_, PyAny>) -> PyResult<(Pose, [f64; 6]
     }
     check_finite("pose", &shape, &v, Some(&AXES))?;
     let a = [v[0], v[1], v[2], v[3], v[4], v[5]];
-    Ok((Pose::try_from_array(a).or_raise()?, a))
+    Ok((Pose::try_from_array_rad(a).or_raise()?, a))
 }
 
 /// The map's pose columns `x_m … yaw_deg` (angles in degrees), in the order of [`AXES`] (the

@@ -19,7 +19,7 @@ pub struct PyPose {
 
 impl PyPose {
     pub(crate) fn from_core(pose: Pose) -> Self {
-        PyPose { array: pose.to_array(), pose }
+        PyPose { array: pose.to_array_rad(), pose }
     }
 }
 
@@ -29,7 +29,7 @@ impl PyPose {
     #[pyo3(signature = (x = 0.0, y = 0.0, z = 0.0, roll = 0.0, pitch = 0.0, yaw = 0.0))]
     fn new(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> PyResult<Self> {
         let array = [x, y, z, roll, pitch, yaw];
-        Ok(PyPose { pose: Pose::try_from_array(array).or_raise()?, array })
+        Ok(PyPose { pose: Pose::try_from_array_rad(array).or_raise()?, array })
     }
 
     /// A pose from 6 numbers `x, y, z` (m), `roll, pitch, yaw` (rad), or a `Pose`.

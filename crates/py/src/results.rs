@@ -289,7 +289,7 @@ impl PyAnalysis {
     fn __repr__(&self) -> String {
         format!(
             "Analysis(pose={:?}, reachable={}, singular={}, f_min_hz={}, overdamped={})",
-            self.0.pose.to_array(),
+            self.0.pose.to_array_rad(),
             py_bool(self.0.reachable),
             py_bool(self.0.singular),
             self.0.modes.frequencies_hz()[0],

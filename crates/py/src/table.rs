@@ -282,7 +282,7 @@ pub(crate) fn evaluate<'py>(
     let platform = &slf.get().inner;
     let columns = columns_arg(columns_obj)?;
     let progress = Progress::new(progress, poses.len())?;
-    let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
+    let evaluator = Evaluator::new(platform.clone(), frame, &columns);
     // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
     // at a time in SIMD lanes
     let piece = PIECE_POSES as usize;
@@ -293,7 +293,7 @@ pub(crate) fn evaluate<'py>(
             .map(|(k, coordinates)| {
                 let mut out = Vec::with_capacity(coordinates.len());
                 let first = (range.start + k * piece) as u64;
-                evaluator.evaluate_table(first, coordinates, &mut out).map(|()| out)
+                evaluator.evaluate_table_deg(first, coordinates, &mut out).map(|()| out)
             })
             .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
@@ -338,7 +338,7 @@ pub(crate) fn sweep<'py>(
         ));
     }
     let progress = Progress::new(progress, n as usize)?;
-    let evaluator = Evaluator::for_columns(platform.clone(), frame, &columns);
+    let evaluator = Evaluator::new(platform.clone(), frame, &columns);
     // the CLI's evaluation (warm-started in aligned pieces), so the rows are the CLI's bit
     // for bit whatever the windows and threads
     let first = ids.start;
@@ -379,7 +379,7 @@ impl Sweep {
         let columns = columns_arg(columns)?;
         let shard = shard_arg(shard)?;
         let grid = Grid::parse(grid, platform.home()).or_raise()?;
-        let ids = shard.range(grid.len());
+        let ids = shard.range(grid.pose_count());
         Ok(Sweep { grid, shard, ids, columns })
     }
 }

@@ -37,13 +37,13 @@ pub(crate) fn parse_pose(spec: &str, platform: &Platform) -> Result<[f64; 6]> {
             a.count
         )));
     }
-    Ok(grid.coordinates(0))
+    Ok(grid.coordinates_deg(0))
 }
 
 /// Analyse the pose at grid coordinates `c` (m, deg).
 pub(crate) fn analyze(platform: &Platform, c: &[f64; 6], frame: FrameChoice) -> Result<Analysis> {
     platform
-        .analyze(&Pose::from_coordinates(c), frame)
+        .analyze(&Pose::from_array_deg(c), frame)
         .with_context(|| format!("could not analyse the pose {}", stewart_vib::fmt_pose(c)))
 }
 

@@ -61,11 +61,14 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
             Shard::from_slurm_array(|v| std::env::var(v).ok()).map_err(|e| input_error(format!("--shard auto: {e}")))?
         }
     };
-    let ids = shard.range(grid.len());
+    let ids = shard.range(grid.pose_count());
     let count = ids.end - ids.start;
     if count > args.max_poses {
-        let of =
-            if shard.count() > 1 { format!(" (shard {shard} of a {}-pose grid)", grid.len()) } else { String::new() };
+        let of = if shard.count() > 1 {
+            format!(" (shard {shard} of a {}-pose grid)", grid.pose_count())
+        } else {
+            String::new()
+        };
         return Err(input_error(format!(
             "--grid {:?}: {count} poses{of} is more than --max-poses {}; raise --max-poses (e.g. --max-poses {count}) if this is intended",
             args.grid, args.max_poses
@@ -106,7 +109,7 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
     };
     let xi = platform.legs().proportional_xi();
     let stiffness = *platform.legs().stiffness();
-    let evaluator = Evaluator::for_columns(platform, args.model.frame, columns);
+    let evaluator = Evaluator::new(platform, args.model.frame, columns);
     let result = match opened {
         Opened::Parquet(w) => sweep(&evaluator, &grid, ids, &pool, *w, &progress, &stop),
         Opened::Csv(w) => sweep(&evaluator, &grid, ids, &pool, w, &progress, &stop),
@@ -210,7 +213,7 @@ fn evaluate_rows(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Result<
 /// The first pose of `ids` that fails on its own, with its id and coordinates in the error.
 fn failing_pose(evaluator: &Evaluator, grid: &Grid, ids: Range<u64>) -> Option<anyhow::Error> {
     ids.into_iter().find_map(|id| {
-        let c = grid.coordinates(id);
+        let c = grid.coordinates_deg(id);
         evaluator
             .evaluate_id(grid, id)
             .err()
@@ -325,7 +328,7 @@ mod tests {
         let p = Platform::default();
         let grid = Grid::parse("x=-0.1:0.1:3,y=-0.1:0.1:3,yaw=-10:10:5", p.home()).unwrap();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        (Evaluator::new(p, FrameChoice::Com), grid, pool)
+        (Evaluator::reference(p, FrameChoice::Com), grid, pool)
     }
 
     #[test]
@@ -348,8 +351,8 @@ mod tests {
     fn many_windows_arrive_in_order_on_one_and_two_threads() {
         let p = Platform::default();
         let grid = Grid::parse("x=-0.3:0.3:31,y=-0.3:0.3:31,yaw=-20:20:200", p.home()).unwrap();
-        let e = Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS);
-        let ids = 77..grid.len() - 5;
+        let e = Evaluator::new(p, FrameChoice::Com, &DEFAULT_COLUMNS);
+        let ids = 77..grid.pose_count() - 5;
         assert!(ids.end - ids.start > (QUEUED as u64 + 3) * WINDOW_POSES);
         let mut rows = Vec::new();
         e.evaluate_ids(&grid, ids.clone(), &mut rows).unwrap();
@@ -419,15 +422,15 @@ mod tests {
         // the fast kernel, warm-started: windows and pieces (1024 ids) change nothing
         let layout = csv(&DEFAULT_COLUMNS);
         let p = Platform::default();
-        let fast = Evaluator::for_columns(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
+        let fast = Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
         assert!(fast.is_fast());
         let big = Grid::parse("x=-0.1:0.1:5,y=-0.1:0.1:7,yaw=-10:10:90", p.home()).unwrap();
         let mut whole = Vec::new();
-        fast.evaluate_ids(&big, 0..big.len(), &mut whole).unwrap();
+        fast.evaluate_ids(&big, 0..big.pose_count(), &mut whole).unwrap();
         let want = layout.prepare(&whole);
         let mut got = Vec::new();
-        for lo in (0..big.len()).step_by(777) {
-            got.extend(lines(&pool, &fast, &big, &layout, lo..big.len().min(lo + 777)).0);
+        for lo in (0..big.pose_count()).step_by(777) {
+            got.extend(lines(&pool, &fast, &big, &layout, lo..big.pose_count().min(lo + 777)).0);
         }
         assert!(got == want, "windows of 777 poses differ from one pass");
     }

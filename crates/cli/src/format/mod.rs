@@ -57,7 +57,7 @@ pub(crate) mod tests {
 
     /// Two rows: home (reachable) and far away (unreachable).
     pub(crate) fn rows() -> Vec<Row> {
-        let e = stewart_vib::Evaluator::new(stewart_vib::Platform::default(), stewart_vib::FrameChoice::Com);
+        let e = stewart_vib::Evaluator::reference(stewart_vib::Platform::default(), stewart_vib::FrameChoice::Com);
         vec![
             e.evaluate(0, &Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)).unwrap(),
             e.evaluate(1, &Pose::from_xyz_rpy(0.0, 0.0, 2.0, 0.0, 0.0, 0.0)).unwrap(),
@@ -68,8 +68,8 @@ pub(crate) mod tests {
     pub(crate) fn many_rows() -> Vec<Row> {
         let p = stewart_vib::Platform::default();
         let grid = stewart_vib::Grid::parse("x=-0.3:0.3:7,y=-0.3:0.3:5,yaw=-40:40:3", p.home()).unwrap();
-        let e = stewart_vib::Evaluator::new(p, stewart_vib::FrameChoice::Com);
-        (0..grid.len()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect()
+        let e = stewart_vib::Evaluator::reference(p, stewart_vib::FrameChoice::Com);
+        (0..grid.pose_count()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect()
     }
 
     /// A shared in-memory output.

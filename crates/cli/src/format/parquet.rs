@@ -284,7 +284,7 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
 pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
     match c.read() {
         Read::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
-        Read::Coordinate(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates[i]))),
+        Read::Coordinate(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates_deg[i]))),
         Read::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[i]))),
         Read::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
         Read::Float64(get) => floats(rows, get),

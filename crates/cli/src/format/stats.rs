@@ -145,7 +145,7 @@ mod tests {
 
     use parquet::arrow::ArrowWriter;
     use parquet::file::properties::EnabledStatistics;
-    use stewart_vib::{Column, Row};
+    use stewart_vib::Column;
 
     use super::*;
     use crate::format::parquet::{arrow_schema, column_array, open_grouped, properties};
@@ -201,15 +201,17 @@ mod tests {
         let far = rows.iter().find(|r| !r.reachable).unwrap().clone();
         for k in 0..40 {
             // a stretch of unreachable rows: whole row groups of nulls
-            rows.push(Row { pose_id: 1000 + k, ..far.clone() });
+            let mut row = far.clone();
+            row.pose_id = 1000 + k;
+            rows.push(row);
         }
         for (k, r) in rows.iter_mut().enumerate() {
             // z: signed zeros only (min −0, max +0); roll stays +0 everywhere
-            r.coordinates[2] = if k % 3 == 0 { -0.0 } else { 0.0 };
+            r.coordinates_deg[2] = if k % 3 == 0 { -0.0 } else { 0.0 };
             match k % 7 {
-                0 => r.coordinates[0] = -0.0,
-                1 => r.coordinates[0] = 0.0,
-                2 => r.coordinates[1] = -0.0,
+                0 => r.coordinates_deg[0] = -0.0,
+                1 => r.coordinates_deg[0] = 0.0,
+                2 => r.coordinates_deg[1] = -0.0,
                 _ => {}
             }
             if (50..60).contains(&k) {

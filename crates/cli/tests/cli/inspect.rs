@@ -40,7 +40,7 @@ fn check(platform: &Platform, platform_arg: &[&str], pose: &str, c: [f64; 6], fr
     args.extend_from_slice(platform_arg);
     let j = json(&args);
     let f: FrameChoice = frame.parse().unwrap();
-    let a = platform.analyze(&Pose::from_coordinates(&c), f).unwrap();
+    let a = platform.analyze(&Pose::from_array_deg(&c), f).unwrap();
     let freqs = floats(&j["frequencies_hz"]);
     assert_close_vec("frequencies_hz", &freqs, &a.modes.frequencies_hz());
     assert!(freqs.windows(2).all(|w| w[0] <= w[1]), "ascending");

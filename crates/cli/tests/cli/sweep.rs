@@ -57,9 +57,9 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
     // rows in pose-id order, equal to the core library's full evaluation of the same poses
     let platform = Platform::default();
     let grid = Grid::parse(GRID, platform.home()).unwrap();
-    assert_eq!(t.rows.len() as u64, grid.len());
+    assert_eq!(t.rows.len() as u64, grid.pose_count());
     assert_eq!(pq.meta.file_metadata().num_rows(), 140);
-    let e = Evaluator::new(platform.clone(), FrameChoice::Com);
+    let e = Evaluator::reference(platform.clone(), FrameChoice::Com);
     let (mut reachable, mut unreachable) = (0, 0);
     for (i, row) in t.rows.iter().enumerate() {
         let id = i as u64;

@@ -11,6 +11,7 @@ use crate::screw::screw_axis;
 
 /// Eigenstiffnesses and principal screws of a symmetric 6×6 matrix.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Eigenstiffnesses {
     /// `γᵢ`, sorted by real then imaginary part.
     pub values: [Complex; 6],

@@ -34,6 +34,7 @@ pub(crate) fn is_singular(mu2_min: f64, mu2_max: f64) -> bool {
 
 /// Everything about one pose.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct Analysis {
     /// The pose analysed.
     pub pose: Pose,
@@ -74,6 +75,7 @@ pub fn condition_number(w: &Mat6) -> Result<f64> {
 
 /// The model's matrices at one pose, in one frame.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Matrices {
     /// The frame they are in.
     pub frame: Frame,

@@ -6,6 +6,7 @@ use crate::math::{Complex, Mat6};
 
 /// Ball's harmonic screws of the undamped system `N z̈ + K z = 0`.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct HarmonicModes {
     /// `μᵢ²`, ascending, (rad/s)²; tiny negative round-off clamped to 0.
     pub mu_squared: [f64; 6],
@@ -71,6 +72,7 @@ pub fn proportional_pair(mu: f64, xi: f64) -> (Complex, Complex) {
 
 /// The 12 damped eigen-solutions.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct DampedModes {
     /// The 12 characteristic values `λ`, sorted by real part then imaginary part, 1/s.
     pub eigenvalues: [Complex; 12],
@@ -123,6 +125,7 @@ fn slowest_decay(ev: &[Complex; 12]) -> f64 {
 /// The general damped problem through the 12×12 first-order form
 /// `q̇ = A q`, `q = (z; ż)`, `A = [[0, I], [−N⁻¹K, −N⁻¹D]]`.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct GeneralSolution {
     /// Eigenvalues and the `z` part of their eigenvectors (complex screws), sorted as in
     /// [`DampedModes::eigenvalues`].

@@ -11,6 +11,7 @@ use crate::math::{Mat6, symmetrize};
 
 /// The over-damping verdict at one pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Overdamping {
     /// Least eigenvalue of `ξ²K − 4N` in the chosen frame (proportional case only). Its
     /// sign is frame-invariant (Sylvester), its size is not, and its units are mixed (the

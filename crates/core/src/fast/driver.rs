@@ -57,7 +57,13 @@ impl Driver<'_> {
     pub(crate) fn row(self, pose_id: u64, coordinates: [f64; 6], pose: &Pose) -> Result<Row> {
         let s = pulp::Scalar::new();
         let (located, lengths, reachable) = locate_lanes(s, self.platform, &[*pose; MAX_LANES]);
-        let row = Row { pose_id, coordinates, leg_lengths: lengths[0], reachable: reachable[0], values: None };
+        let row = Row {
+            pose_id,
+            coordinates_deg: coordinates,
+            leg_lengths: lengths[0],
+            reachable: reachable[0],
+            values: None,
+        };
         if !row.reachable {
             return Ok(row);
         }
@@ -90,7 +96,7 @@ impl Driver<'_> {
                     if id.is_multiple_of(line) {
                         chains[j] = Chain::default();
                     }
-                    let coordinates = grid.coordinates(id);
+                    let coordinates = grid.coordinates_deg(id);
                     match checked_pose(id, &coordinates) {
                         Ok(p) => (poses[j], which[j], valid[j]) = (p, (id, coordinates), true),
                         Err(e) if id >= ids.start => return Err(e),
@@ -157,7 +163,7 @@ impl Driver<'_> {
             if let Some(k) = id.checked_sub(base) {
                 // in place: the row holds no values yet
                 let row = &mut rows[k as usize];
-                (row.pose_id, row.coordinates, row.leg_lengths, row.reachable) =
+                (row.pose_id, row.coordinates_deg, row.leg_lengths, row.reachable) =
                     (id, coordinates, lengths[j], reachable[j]);
             }
         }

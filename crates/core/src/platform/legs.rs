@@ -9,7 +9,7 @@ use crate::pose::Pose;
 /// Leg stiffness, damping and stroke, validated: built by [`Legs::new`] and changed by the
 /// `with_*` methods, which check the new values, so a `Legs` is always valid.
 ///
-/// ```compile_fail
+/// ```compile_fail,E0451
 /// // the fields are private: no struct literal, no assignment around the checks
 /// let legs = stewart_vib::Legs { stiffness: [-1.0; 6], damping: [0.0; 6], length_min: None, length_max: None };
 /// ```

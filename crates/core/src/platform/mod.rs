@@ -19,7 +19,7 @@ pub use payload::Payload;
 /// `with_*` methods, which check the result again (a new stroke or geometry must still
 /// hold the platform at home).
 ///
-/// ```compile_fail
+/// ```compile_fail,E0616
 /// let mut platform = stewart_vib::Platform::default();
 /// platform.legs = platform.legs().with_stroke(Some(5.0), None).unwrap(); // private: use `with_legs`
 /// ```
@@ -59,7 +59,7 @@ impl Platform {
                 }
             }
         }
-        home.validate().map_err(|_| Error::invalid("home", format!("{:?}", home.to_array()), "must be finite"))?;
+        home.validate().map_err(|_| Error::invalid("home", format!("{:?}", home.to_array_rad()), "must be finite"))?;
         let p = Platform { name: name.into(), base_joints, platform_joints, payload, legs, home };
         for i in 0..6 {
             let l = (home.transform_point(&p.platform_joints[i]) - p.base_joints[i]).norm();
@@ -133,7 +133,7 @@ impl Platform {
     /// leg wrenches span six dimensions). Six base joints at one point, or six parallel
     /// legs, fail the second test.
     fn check_home(&self) -> Result<()> {
-        let home = self.home.to_array();
+        let home = self.home.to_array_rad();
         let shown = || {
             let r = |x: f64| x.to_degrees();
             format!(
@@ -288,7 +288,7 @@ impl Platform {
     /// Read a platform file: JSON if the extension is `.json`, TOML otherwise.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let s = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let s = std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.to_owned(), error })?;
         if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
             Self::from_json_str(&s)
         } else {

@@ -10,7 +10,13 @@ use crate::pose::Pose;
 use crate::screw::skew;
 
 /// The moving platform with what it carries: validated on construction, read-only after
-/// (its principal moments and axes are derived from the inertia once).
+/// (its principal moments and axes are derived from the inertia once, so a changed field
+/// could leave them stale):
+///
+/// ```compile_fail,E0616
+/// let mut payload = stewart_vib::Platform::default().payload().clone();
+/// payload.inertia = stewart_vib::Mat3::identity(); // private: build a new Payload instead
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Payload {
     mass: f64,

@@ -9,11 +9,12 @@ use crate::error::{Error, Result};
 
 /// One row: a pose and its analysis. Analysis fields are `None` on unreachable poses.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Row {
     /// Index in the grid.
     pub pose_id: u64,
     /// The pose columns: `x, y, z` (m), `roll, pitch, yaw` (deg).
-    pub coordinates: [f64; 6],
+    pub coordinates_deg: [f64; 6],
     /// Leg lengths, m (known even when unreachable: they say why).
     pub leg_lengths: [f64; 6],
     /// Every leg inside its stroke.
@@ -24,6 +25,7 @@ pub struct Row {
 
 /// The analysis columns of a reachable pose.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct RowValues {
     /// `μ_max/μ_min` above [`crate::SINGULAR_CONDITION`].
     pub singular: bool,
@@ -50,6 +52,7 @@ pub struct RowValues {
 
 /// The per-mode columns.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct ModeValues {
     /// Undamped frequencies, Hz, ascending.
     pub frequencies_hz: [f64; 6],
@@ -64,7 +67,7 @@ impl Row {
     pub fn value(&self, c: Column) -> Value {
         match c.def().read {
             Read::PoseId => Value::UInt64(self.pose_id),
-            Read::Coordinate(i) => Value::Float64(Some(self.coordinates[i])),
+            Read::Coordinate(i) => Value::Float64(Some(self.coordinates_deg[i])),
             Read::Leg(i) => Value::Float64(Some(self.leg_lengths[i])),
             Read::Reachable => Value::Boolean(Some(self.reachable)),
             Read::Float64(get) => Value::Float64(get(self)),
@@ -82,6 +85,11 @@ impl Row {
 }
 
 /// A value of one cell.
+///
+/// Deliberately exhaustive, like [`ColumnType`] and [`Read`]: they are the closed set of
+/// storage types a map holds, and every writer must handle each one, so a new variant is
+/// meant to break the build of a writer that does not (a semver-major change) rather than
+/// fall into a catch-all arm.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
     /// An integer.
@@ -109,7 +117,7 @@ pub enum ColumnType {
 pub enum Read {
     /// [`Row::pose_id`] (UInt64).
     PoseId,
-    /// [`Row::coordinates`]`[i]` (Float64).
+    /// [`Row::coordinates_deg`]`[i]` (Float64).
     Coordinate(usize),
     /// [`Row::leg_lengths`]`[i]` (Float64).
     Leg(usize),
@@ -123,6 +131,7 @@ pub enum Read {
 
 /// The groups a column selection is made of (`--columns`, `columns=`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Group {
     /// The pose: `pose_id` and the six grid coordinates; always written.
     Pose,
@@ -148,6 +157,7 @@ impl Group {
 
 /// A column's definition: one entry of [`COLUMNS`].
 #[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
 pub struct ColumnDef {
     /// The name, unit included (`f_min_hz`).
     pub name: &'static str,

@@ -59,16 +59,18 @@ pub struct Evaluator {
 }
 
 impl Evaluator {
-    /// An evaluator for every column (`min_eig` in `frame`).
-    pub fn new(platform: Platform, frame: FrameChoice) -> Self {
-        Evaluator { platform, frame, kernel: None }
-    }
-
-    /// An evaluator for these columns: the fast kernel when it can serve them.
-    pub fn for_columns(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
+    /// An evaluator for these columns (`min_eig` in `frame`): the fast kernel when it can
+    /// serve them ([`Evaluator::is_fast`]), else the full analysis.
+    pub fn new(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
         let needs_modes = columns.iter().any(|c| c.group_of() == Group::Modes);
         let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
         Evaluator { platform, frame, kernel }
+    }
+
+    /// The reference evaluator: the full analysis ([`Platform::analyze`]) at every pose,
+    /// every column filled — what the fast kernel is tested against, several times slower.
+    pub fn reference(platform: Platform, frame: FrameChoice) -> Self {
+        Evaluator { platform, frame, kernel: None }
     }
 
     /// The platform.
@@ -98,16 +100,16 @@ impl Evaluator {
     }
 
     /// The row of one pose, evaluated on its own (cold: no warm start, see
-    /// [`Evaluator::evaluate_ids`]); its pose columns are [`Pose::coordinates`].
+    /// [`Evaluator::evaluate_ids`]); its pose columns are [`Pose::to_array_deg`].
     pub fn evaluate(&self, pose_id: u64, pose: &Pose) -> Result<Row> {
         pose.validate()?;
-        self.row(pose_id, pose.coordinates(), pose)
+        self.row(pose_id, pose.to_array_deg(), pose)
     }
 
     /// The row of pose `id` of `grid`, on its own (cold), with the grid's coordinates.
     pub fn evaluate_id(&self, grid: &Grid, id: u64) -> Result<Row> {
         Self::check_ids(grid, &(id..id + 1))?;
-        let coordinates = grid.coordinates(id);
+        let coordinates = grid.coordinates_deg(id);
         self.row(id, coordinates, &checked_pose(id, &coordinates)?)
     }
 
@@ -116,7 +118,13 @@ impl Evaluator {
             return Driver { platform: &self.platform, kernel }.row(pose_id, coordinates, pose);
         }
         let (_, lengths, reachable) = locate_lanes(pulp::Scalar::new(), &self.platform, &[*pose; MAX_LANES]);
-        let row = Row { pose_id, coordinates, leg_lengths: lengths[0], reachable: reachable[0], values: None };
+        let row = Row {
+            pose_id,
+            coordinates_deg: coordinates,
+            leg_lengths: lengths[0],
+            reachable: reachable[0],
+            values: None,
+        };
         if !row.reachable {
             return Ok(row);
         }
@@ -124,11 +132,11 @@ impl Evaluator {
     }
 
     fn check_ids(grid: &Grid, ids: &Range<u64>) -> Result<()> {
-        if ids.end > grid.len() {
+        if ids.end > grid.pose_count() {
             return Err(Error::invalid(
                 "pose ids",
                 format!("{}..{}", ids.start, ids.end),
-                format!("must lie in the grid's 0..{}", grid.len()),
+                format!("must lie in the grid's 0..{}", grid.pose_count()),
             ));
         }
         Ok(())
@@ -177,7 +185,7 @@ impl Evaluator {
     /// `first_id + 1`, …; each row is evaluated on its own (cold, no warm start), several
     /// at a time in SIMD lanes, the same bits as one by one. On an error (the first
     /// failing pose's, in order) `out` is left as it was.
-    pub fn evaluate_table(&self, first_id: u64, coordinates: &[[f64; 6]], out: &mut Vec<Row>) -> Result<()> {
+    pub fn evaluate_table_deg(&self, first_id: u64, coordinates: &[[f64; 6]], out: &mut Vec<Row>) -> Result<()> {
         let before = out.len();
         let one = |id: u64, c: &[f64; 6]| self.row(id, *c, &checked_pose(id, c)?);
         let done = match &self.kernel {
@@ -198,7 +206,7 @@ impl Evaluator {
 }
 
 fn placeholder_row() -> Row {
-    Row { pose_id: 0, coordinates: [0.0; 6], leg_lengths: [0.0; 6], reachable: false, values: None }
+    Row { pose_id: 0, coordinates_deg: [0.0; 6], leg_lengths: [0.0; 6], reachable: false, values: None }
 }
 
 /// The analysis columns of an [`Analysis`] (all of them, modes included).

@@ -14,6 +14,7 @@ use crate::pose::{AXES, Pose};
 
 /// One axis of a grid: `count` values from `start` to `stop` inclusive.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Axis {
     /// First value (m or deg).
     pub start: f64,
@@ -40,7 +41,13 @@ impl Axis {
     }
 }
 
-/// A pose grid over the six axes.
+/// A pose grid over the six axes, validated by [`Grid::parse`]; its axes are read-only:
+///
+/// ```compile_fail,E0594
+/// use stewart_vib::{Grid, Platform};
+/// let grid = Grid::parse("x=-0.1:0.1:3", Platform::default().home()).unwrap();
+/// grid.axes()[0].count = 0; // a shared reference: no way to a zero count
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     /// `x, y, z` in m, `roll, pitch, yaw` in degrees.
@@ -51,7 +58,7 @@ pub struct Grid {
 impl Grid {
     /// Parse a spec; unnamed axes take the home pose's values (`home` in m and rad).
     pub fn parse(spec: &str, home: &Pose) -> Result<Self> {
-        let h = home.to_array();
+        let h = home.to_array_rad();
         let mut axes: [Axis; 6] = std::array::from_fn(|i| Axis::fixed(if i < 3 { h[i] } else { h[i].to_degrees() }));
         let trimmed = spec.trim();
         if !trimmed.is_empty() {
@@ -95,18 +102,32 @@ impl Grid {
             .ok_or_else(|| Error::invalid("grid", format!("{:?}", self.spec), "has more than 2^64 poses"))
     }
 
-    /// Number of poses.
-    pub fn len(&self) -> u64 {
+    /// Number of poses (≥ 1: every axis has at least one value).
+    pub fn pose_count(&self) -> u64 {
         self.checked_len().expect("checked at construction")
     }
 
-    /// Whether the grid is empty (never: every count is ≥ 1).
-    pub fn is_empty(&self) -> bool {
-        false
+    /// The pose ids, `0..pose_count()`.
+    pub fn ids(&self) -> Range<u64> {
+        0..self.pose_count()
+    }
+
+    /// Every pose of the grid with its id, in id order (m, rad).
+    ///
+    /// ```
+    /// use stewart_vib::{Grid, Platform};
+    /// let platform = Platform::default();
+    /// let grid = Grid::parse("x=-0.1:0.1:3,yaw=0:10:2", platform.home()).unwrap();
+    /// assert_eq!(grid.poses().count(), 6);
+    /// let (id, pose) = grid.poses().last().unwrap();
+    /// assert_eq!((id, pose), (5, grid.pose(5)));
+    /// ```
+    pub fn poses(&self) -> impl Iterator<Item = (u64, Pose)> + '_ {
+        self.ids().map(|id| (id, self.pose(id)))
     }
 
     /// The grid coordinates of pose `id`: `[x, y, z]` in m, `[roll, pitch, yaw]` in deg.
-    pub fn coordinates(&self, id: u64) -> [f64; 6] {
+    pub fn coordinates_deg(&self, id: u64) -> [f64; 6] {
         let mut rem = id;
         let mut out = [0.0; 6];
         for i in (0..6).rev() {
@@ -129,7 +150,7 @@ impl Grid {
 
     /// The pose of `id` (m, rad).
     pub fn pose(&self, id: u64) -> Pose {
-        Pose::from_coordinates(&self.coordinates(id))
+        Pose::from_array_deg(&self.coordinates_deg(id))
     }
 
     /// The axes, `x, y, z` in m, `roll, pitch, yaw` in degrees.
@@ -152,7 +173,7 @@ pub(crate) fn checked_pose(pose_id: u64, coordinates: &[f64; 6]) -> Result<Pose>
             return Err(Error::invalid(format!("pose {pose_id} {n}"), v, "must be finite"));
         }
     }
-    Ok(Pose::from_coordinates(coordinates))
+    Ok(Pose::from_array_deg(coordinates))
 }
 
 impl fmt::Display for Grid {
@@ -209,7 +230,12 @@ fn parse_axis(name: &str, val: &str) -> Result<Axis> {
     }
 }
 
-/// Shard `k` of `n` (1-based): the contiguous pose-id block `[⌊(k−1)P/n⌋, ⌊kP/n⌋)`.
+/// Shard `k` of `n` (1-based): the contiguous pose-id block `[⌊(k−1)P/n⌋, ⌊kP/n⌋)`. Built
+/// by [`Shard::new`], which refuses `k = 0` or `k > n`:
+///
+/// ```compile_fail,E0451
+/// let shard = stewart_vib::Shard { index: 0, count: 4 }; // private: Shard::new(0, 4) is an error
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
     index: u64,

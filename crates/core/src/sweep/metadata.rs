@@ -14,6 +14,7 @@ pub const PREFIX: &str = "stewart_vib.";
 
 /// Where the rows of a map come from: a grid's shard, or a table of poses.
 #[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
 pub enum Source<'a> {
     /// Pose ids `ids` of `grid`, the shard `shard` of it.
     Grid {
@@ -48,7 +49,7 @@ pub fn metadata(
         Source::Grid { grid, shard, ids } => kv.extend([
             ("grid", grid.to_string()),
             ("grid_spec", grid.spec().to_owned()),
-            ("grid_poses", grid.len().to_string()),
+            ("grid_poses", grid.pose_count().to_string()),
             ("frame", frame.name().to_owned()),
             ("shard", shard.to_string()),
             ("pose_ids", format!("{}..{}", ids.start, ids.end)),
@@ -70,7 +71,7 @@ mod tests {
         let p = Platform::default();
         let grid = Grid::parse("x=-0.1:0.1:3,yaw=5", &p.home).unwrap();
         let shard = Shard::new(2, 3).unwrap();
-        let ids = shard.range(grid.len());
+        let ids = shard.range(grid.pose_count());
         let kv = metadata("t", &p, FrameChoice::Base, &DEFAULT_COLUMNS, Source::Grid { grid: &grid, shard, ids: &ids });
         let keys: Vec<&str> = kv.iter().map(|(k, _)| k.strip_prefix(PREFIX).unwrap()).collect();
         assert_eq!(

@@ -9,17 +9,19 @@ use super::columns::{Column, Row, Value};
 
 /// A pose worth naming, with the value that singles it out.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Extreme {
     /// The value (margin, or ξ required, s).
     pub value: f64,
     /// Its pose id.
     pub pose_id: u64,
     /// Its grid coordinates (m, deg).
-    pub coordinates: [f64; 6],
+    pub coordinates_deg: [f64; 6],
 }
 
 /// Running totals over the rows of a sweep.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct Summary {
     /// Rows seen.
     pub poses: u64,
@@ -39,6 +41,7 @@ pub struct Summary {
 
 /// The summary's view of a reachable pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Verdict {
     /// Singular pose.
     pub singular: bool,
@@ -48,6 +51,14 @@ pub struct Verdict {
     pub margin: Option<f64>,
     /// `2/μ_min`, s (`None` when singular).
     pub xi_req_s: Option<f64>,
+}
+
+impl Verdict {
+    /// A reachable pose's verdict, e.g. from a map's `singular`, `overdamped`, `margin` and
+    /// `xi_req_s` columns.
+    pub fn new(singular: bool, overdamped: bool, margin: Option<f64>, xi_req_s: Option<f64>) -> Self {
+        Verdict { singular, overdamped, margin, xi_req_s }
+    }
 }
 
 fn float(v: Value) -> Option<f64> {
@@ -60,7 +71,7 @@ fn float(v: Value) -> Option<f64> {
 /// Keep `slot` as the extreme under `better(new, old)`; ties keep the lower pose id.
 fn keep(slot: &mut Option<Extreme>, value: f64, pose_id: u64, coordinates: [f64; 6], better: fn(f64, f64) -> bool) {
     if slot.is_none_or(|old| better(value, old.value)) {
-        *slot = Some(Extreme { value, pose_id, coordinates });
+        *slot = Some(Extreme { value, pose_id, coordinates_deg: coordinates });
     }
 }
 
@@ -73,7 +84,7 @@ impl Summary {
             margin: float(row.value(Column::MARGIN)),
             xi_req_s: float(row.value(Column::XI_REQ)),
         });
-        self.add_verdict(row.pose_id, row.coordinates, analysed);
+        self.add_verdict(row.pose_id, row.coordinates_deg, analysed);
     }
 
     /// Account for one pose: `verdict` is `None` when it is unreachable.
@@ -114,10 +125,10 @@ impl Summary {
         self.singular += later.singular;
         self.first_singular = self.first_singular.or(later.first_singular);
         if let Some(m) = later.min_margin {
-            keep(&mut self.min_margin, m.value, m.pose_id, m.coordinates, |a, b| a < b);
+            keep(&mut self.min_margin, m.value, m.pose_id, m.coordinates_deg, |a, b| a < b);
         }
         if let Some(x) = later.max_xi_req {
-            keep(&mut self.max_xi_req, x.value, x.pose_id, x.coordinates, |a, b| a > b);
+            keep(&mut self.max_xi_req, x.value, x.pose_id, x.coordinates_deg, |a, b| a > b);
         }
     }
 
@@ -142,7 +153,7 @@ impl Summary {
                 "smallest margin {:.4} ({verdict}) at pose {}: {}",
                 m.value,
                 m.pose_id,
-                fmt_pose(&m.coordinates)
+                fmt_pose(&m.coordinates_deg)
             );
         } else if self.reachable > 0 {
             let _ = writeln!(s, "margin: not defined (leg damping is not proportional to stiffness)");
@@ -163,7 +174,7 @@ impl Summary {
                 "over-damping {scope} needs xi = delta/k >= {:.6e} s (worst at pose {}: {}), i.e. leg damping delta = [{}] N s/m",
                 x.value,
                 x.pose_id,
-                fmt_pose(&x.coordinates),
+                fmt_pose(&x.coordinates_deg),
                 deltas.join(", ")
             );
             if let Some(xi) = xi {
@@ -251,7 +262,7 @@ mod row_tests {
 
     #[test]
     fn rows_feed_the_summary() {
-        let e = Evaluator::new(Platform::default(), FrameChoice::Com);
+        let e = Evaluator::reference(Platform::default(), FrameChoice::Com);
         let home = e.evaluate(0, &Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)).unwrap();
         let far = e.evaluate(1, &Pose::from_xyz_rpy(0.0, 0.0, 2.0, 0.0, 0.0, 0.0)).unwrap();
         let mut s = Summary::default();
@@ -268,8 +279,8 @@ mod row_tests {
         // reachable, unreachable and singular-free poses; equal margins at mirrored poses
         let p = Platform::default();
         let grid = Grid::parse("x=-0.3:0.3:7,y=-0.2:0.2:5,yaw=-30:30:3", &p.home).unwrap();
-        let e = Evaluator::new(p, FrameChoice::Com);
-        let rows: Vec<Row> = (0..grid.len()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect();
+        let e = Evaluator::reference(p, FrameChoice::Com);
+        let rows: Vec<Row> = (0..grid.pose_count()).map(|id| e.evaluate_id(&grid, id).unwrap()).collect();
         let mut whole = Summary::default();
         whole.add_all(&rows);
         assert!(whole.reachable > 0 && whole.reachable < whole.poses);

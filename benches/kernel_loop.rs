@@ -2,7 +2,7 @@
 //! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full]`:
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
 //! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate_id`, `poses` the
-//! same poses cold but in lanes through `Evaluator::evaluate_table` (what Python's
+//! same poses cold but in lanes through `Evaluator::evaluate_table_deg` (what Python's
 //! `evaluate` runs), `full` the full analysis. Prints the poses per second, and in builds with debug assertions the
 //! extreme-eigenvalue iteration counts.
 use std::time::Instant;
@@ -17,8 +17,8 @@ fn main() -> Result<(), stewart_vib::Error> {
     let p = Platform::default();
     let g = Grid::parse(&spec, p.home())?;
     let ev = match mode.as_str() {
-        "fast" | "cold" | "poses" => Evaluator::for_columns(p, FrameChoice::Com, &DEFAULT_COLUMNS),
-        "full" => Evaluator::new(p, FrameChoice::Com),
+        "fast" | "cold" | "poses" => Evaluator::new(p, FrameChoice::Com, &DEFAULT_COLUMNS),
+        "full" => Evaluator::reference(p, FrameChoice::Com),
         other => {
             return Err(stewart_vib::Error::invalid("mode", format!("{other:?}"), "must be fast, cold, poses or full"));
         }
@@ -31,17 +31,17 @@ fn main() -> Result<(), stewart_vib::Error> {
     };
     let t = Instant::now();
     if mode == "cold" {
-        for id in 0..g.len() {
+        for id in 0..g.pose_count() {
             add(&ev.evaluate_id(&g, id)?);
         }
     } else if mode == "poses" {
         let mut rows = Vec::new();
         let mut lo = 0;
-        while lo < g.len() {
-            let hi = g.len().min(lo + 1024);
-            let coordinates: Vec<[f64; 6]> = (lo..hi).map(|id| g.coordinates(id)).collect();
+        while lo < g.pose_count() {
+            let hi = g.pose_count().min(lo + 1024);
+            let coordinates: Vec<[f64; 6]> = (lo..hi).map(|id| g.coordinates_deg(id)).collect();
             rows.clear();
-            ev.evaluate_table(lo, &coordinates, &mut rows)?;
+            ev.evaluate_table_deg(lo, &coordinates, &mut rows)?;
             rows.iter().for_each(&mut add);
             lo = hi;
         }
@@ -50,8 +50,8 @@ fn main() -> Result<(), stewart_vib::Error> {
         let mut rows = Vec::new();
         let window = 64 * WARM_BLOCK;
         let mut lo = 0;
-        while lo < g.len() {
-            let hi = g.len().min(lo + window);
+        while lo < g.pose_count() {
+            let hi = g.pose_count().min(lo + window);
             rows.clear();
             ev.evaluate_ids(&g, lo..hi, &mut rows)?;
             rows.iter().for_each(&mut add);
@@ -59,7 +59,11 @@ fn main() -> Result<(), stewart_vib::Error> {
         }
     }
     let secs = t.elapsed().as_secs_f64();
-    println!("{} poses ({mode}), checksum {acc}, {secs:.3} s, {:.0} poses/s", g.len(), g.len() as f64 / secs);
+    println!(
+        "{} poses ({mode}), checksum {acc}, {secs:.3} s, {:.0} poses/s",
+        g.pose_count(),
+        g.pose_count() as f64 / secs
+    );
     let s = iteration_stats();
     if s.eigenvalues > 0 {
         let per = |n: u64| n as f64 / s.eigenvalues as f64;
