@@ -51,6 +51,11 @@ impl Error {
     }
 }
 
+/// Error unless `x` is finite.
+pub(crate) fn finite(field: &str, x: f64) -> Result<f64> {
+    if x.is_finite() { Ok(x) } else { Err(Error::invalid(field, x, "must be a finite number")) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,9 +77,4 @@ mod tests {
         assert_eq!(all.matches(&os).count(), 1, "{all:?}");
         assert!(all.contains("/nonexistent-dir/hexapod.toml"), "{all:?}");
     }
-}
-
-/// Error unless `x` is finite.
-pub(crate) fn finite(field: &str, x: f64) -> Result<f64> {
-    if x.is_finite() { Ok(x) } else { Err(Error::invalid(field, x, "must be a finite number")) }
 }
