@@ -8,6 +8,9 @@
 mod cli;
 mod commands;
 mod format;
+// the reader of map files; its first user, `summary`, comes in the next commit
+#[allow(dead_code)]
+mod maps;
 mod output;
 mod pipeline;
 mod signals;

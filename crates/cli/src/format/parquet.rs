@@ -98,7 +98,7 @@ pub(crate) fn open(out: Out, columns: &[Column], metadata: Vec<(String, String)>
 }
 
 /// [`open`] with row groups of at most `group_rows` rows.
-pub(super) fn open_grouped(
+pub(crate) fn open_grouped(
     out: Out,
     columns: &[Column],
     metadata: Vec<(String, String)>,
