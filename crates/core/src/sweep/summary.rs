@@ -5,7 +5,9 @@
 use std::fmt::Write as _;
 use std::time::Duration;
 
-use super::columns::{Column, Row, Value};
+use serde_json::{Value as Json, json};
+
+use super::columns::{Column, Group, Row, Value};
 
 /// A pose worth naming, with the value that singles it out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,16 +66,55 @@ fn keep(slot: &mut Option<Extreme>, value: f64, pose_id: u64, coordinates: [f64;
     }
 }
 
+fn boolean(v: Value) -> Option<bool> {
+    match v {
+        Value::Boolean(x) => x,
+        _ => None,
+    }
+}
+
 impl Summary {
+    /// The columns of a map the summary reads ([`Summary::add_cells`]): `pose_id`, the six
+    /// grid coordinates, `reachable`, `singular`, `overdamped`, `margin`, `xi_req_s`.
+    pub fn columns() -> Vec<Column> {
+        Column::group(Group::Pose)
+            .chain([Column::REACHABLE, Column::SINGULAR, Column::OVERDAMPED, Column::MARGIN, Column::XI_REQ])
+            .collect()
+    }
+
     /// Account for one row.
     pub fn add(&mut self, row: &Row) {
-        let analysed = row.reachable.then(|| Verdict {
-            singular: matches!(row.value(Column::SINGULAR), Value::Boolean(Some(true))),
-            overdamped: matches!(row.value(Column::OVERDAMPED), Value::Boolean(Some(true))),
-            margin: float(row.value(Column::MARGIN)),
-            xi_req_s: float(row.value(Column::XI_REQ)),
+        self.add_cells(
+            row.pose_id,
+            row.coordinates,
+            row.reachable,
+            boolean(row.value(Column::SINGULAR)),
+            boolean(row.value(Column::OVERDAMPED)),
+            float(row.value(Column::MARGIN)),
+            float(row.value(Column::XI_REQ)),
+        );
+    }
+
+    /// Account for one pose given by the cells of its row in [`Summary::columns`] (a null
+    /// cell as `None`), as a map file holds them: the same as [`Summary::add`] of the row.
+    /// The analysis cells count only when `reachable`.
+    pub fn add_cells(
+        &mut self,
+        pose_id: u64,
+        coordinates: [f64; 6],
+        reachable: bool,
+        singular: Option<bool>,
+        overdamped: Option<bool>,
+        margin: Option<f64>,
+        xi_req_s: Option<f64>,
+    ) {
+        let verdict = reachable.then_some(Verdict {
+            singular: singular == Some(true),
+            overdamped: overdamped == Some(true),
+            margin,
+            xi_req_s,
         });
-        self.add_verdict(row.pose_id, row.coordinates, analysed);
+        self.add_verdict(pose_id, coordinates, verdict);
     }
 
     /// Account for one pose: `verdict` is `None` when it is unreachable.
@@ -121,6 +162,12 @@ impl Summary {
         }
     }
 
+    /// The leg damping `δ = ξ·k` (N s/m) of the largest `ξ` required, for legs of
+    /// `stiffness` (N/m): what over-damps every non-singular reachable pose.
+    pub fn leg_damping(&self, stiffness: &[f64; 6]) -> Option<[f64; 6]> {
+        self.max_xi_req.map(|x| stiffness.map(|k| x.value * k))
+    }
+
     /// The report: a few lines for a person. `stiffness` is each leg's `k` (N/m), `xi` the
     /// platform's `ξ = δ/k` when proportional; with `elapsed`, a last line of time and rate.
     pub fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Option<Duration>) -> String {
@@ -136,7 +183,7 @@ impl Summary {
             pct(self.overdamped, self.reachable),
         );
         if let Some(m) = self.min_margin {
-            let verdict = if m.value > 0.0 { "over-damped" } else { "oscillates" };
+            let verdict = verdict(m.value);
             let _ = writeln!(
                 s,
                 "smallest margin {:.4} ({verdict}) at pose {}: {}",
@@ -155,8 +202,8 @@ impl Summary {
                 fmt_pose(&c)
             );
         }
-        if let Some(x) = self.max_xi_req {
-            let deltas: Vec<String> = stiffness.iter().map(|k| format!("{:.4e}", x.value * k)).collect();
+        if let (Some(x), Some(delta)) = (self.max_xi_req, self.leg_damping(stiffness)) {
+            let deltas: Vec<String> = delta.iter().map(|d| format!("{d:.4e}")).collect();
             let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
             let _ = writeln!(
                 s,
@@ -167,7 +214,8 @@ impl Summary {
                 deltas.join(", ")
             );
             if let Some(xi) = xi {
-                let _ = writeln!(s, "  the platform has xi = {xi:.6e} s ({:.3} x the required)", xi / x.value);
+                let ratio = xi / x.value;
+                let _ = writeln!(s, "  the platform has xi = {xi:.6e} s ({ratio:.3} x the required)");
             }
         }
         if let Some(elapsed) = elapsed {
@@ -177,6 +225,47 @@ impl Summary {
         }
         s
     }
+}
+
+impl Summary {
+    /// The summary as one JSON object for scripts, with the numbers of [`Summary::report`]
+    /// unrounded: `poses`, `reachable`, `overdamped`, `singular` (counts); `first_singular`,
+    /// `min_margin` and `max_xi_req_s` (each `null` or a pose: `pose_id`, `pose` in the
+    /// `--pose` syntax, `coordinates` in m and deg; the last two with their `value`, the margin
+    /// with its `verdict`, `over-damped` or `oscillates`); `leg_damping_n_s_per_m` (`δ = ξ·k`
+    /// per leg, for `stiffness`), `platform_xi_s` (`xi`, `null` unless proportional) and
+    /// `xi_ratio` (the platform's ξ over the required).
+    pub fn to_json(&self, stiffness: &[f64; 6], xi: Option<f64>) -> Json {
+        let pose = |pose_id: u64, c: &[f64; 6]| json!({"pose_id": pose_id, "pose": fmt_pose(c), "coordinates": c});
+        let extreme = |e: Option<Extreme>| {
+            e.map_or(Json::Null, |e| {
+                let mut o = pose(e.pose_id, &e.coordinates);
+                o["value"] = json!(e.value);
+                o
+            })
+        };
+        let mut min_margin = extreme(self.min_margin);
+        if let Some(m) = self.min_margin {
+            min_margin["verdict"] = json!(verdict(m.value));
+        }
+        json!({
+            "poses": self.poses,
+            "reachable": self.reachable,
+            "overdamped": self.overdamped,
+            "singular": self.singular,
+            "first_singular": self.first_singular.map_or(Json::Null, |(id, c)| pose(id, &c)),
+            "min_margin": min_margin,
+            "max_xi_req_s": extreme(self.max_xi_req),
+            "leg_damping_n_s_per_m": self.leg_damping(stiffness),
+            "platform_xi_s": xi,
+            "xi_ratio": xi.zip(self.max_xi_req).map(|(xi, x)| xi / x.value),
+        })
+    }
+}
+
+/// The verdict on a margin: `over-damped` when positive.
+fn verdict(margin: f64) -> &'static str {
+    if margin > 0.0 { "over-damped" } else { "oscillates" }
 }
 
 /// Grid coordinates as a `--pose` spec (m, deg), ready to paste into `inspect`.
@@ -221,6 +310,47 @@ mod tests {
         assert!(text.contains("0.800 x the required"), "{text}");
         assert!(text.contains("2.00 s, 2 poses/s"), "{text}");
         assert!(!text.contains("singular"), "{text}");
+    }
+
+    #[test]
+    fn json_holds_the_reports_numbers_unrounded() {
+        let mut s = Summary::default();
+        add(&mut s, 0, None);
+        add(&mut s, 1, Some((false, true, Some(0.25), Some(0.003))));
+        add(&mut s, 2, Some((false, false, Some(-0.125), Some(0.0045))));
+        add(&mut s, 3, Some((true, false, Some(-3.0), None)));
+        let k = [2.0e7, 2.0e7, 2.0e7, 3.0e7, 3.0e7, 3.0e7];
+        let j = s.to_json(&k, Some(0.004));
+        let text = s.report(&k, Some(0.004), None);
+        assert_eq!((j["poses"].as_u64(), j["reachable"].as_u64()), (Some(4), Some(3)));
+        assert_eq!((j["overdamped"].as_u64(), j["singular"].as_u64()), (Some(1), Some(1)));
+        assert!(
+            text.starts_with("4 poses: 3 reachable (75.0 %), 1 of them over-damped (33.3 % of reachable)"),
+            "{text}"
+        );
+        assert_eq!(j["first_singular"]["pose_id"], 3);
+        assert_eq!(j["first_singular"]["pose"], "x=3,y=0,z=0.6,roll=0,pitch=0,yaw=0");
+        // the worst margin is the singular pose's -3
+        assert_eq!(j["min_margin"]["value"], -3.0);
+        assert_eq!(j["min_margin"]["verdict"], "oscillates");
+        assert_eq!(j["min_margin"]["coordinates"], json!([3.0, 0.0, 0.6, 0.0, 0.0, 0.0]));
+        assert!(text.contains("smallest margin -3.0000 (oscillates) at pose 3: x=3,y=0,z=0.6"), "{text}");
+        assert_eq!(
+            (j["max_xi_req_s"]["value"].as_f64(), j["max_xi_req_s"]["pose_id"].as_u64()),
+            (Some(0.0045), Some(2))
+        );
+        // δ = ξ·k: 0.0045 s · 2e7 N/m = 9e4, · 3e7 N/m = 1.35e5 N s/m
+        assert_eq!(j["leg_damping_n_s_per_m"], json!([9.0e4, 9.0e4, 9.0e4, 1.35e5, 1.35e5, 1.35e5]));
+        assert!(text.contains("[9.0000e4, 9.0000e4, 9.0000e4, 1.3500e5, 1.3500e5, 1.3500e5] N s/m"), "{text}");
+        assert_eq!(j["platform_xi_s"], 0.004);
+        assert!((j["xi_ratio"].as_f64().unwrap() - 0.004 / 0.0045).abs() < 1e-15);
+        assert!(text.contains("(0.889 x the required)"), "{text}");
+        let empty = Summary::default().to_json(&k, None);
+        for key in
+            ["first_singular", "min_margin", "max_xi_req_s", "leg_damping_n_s_per_m", "platform_xi_s", "xi_ratio"]
+        {
+            assert!(empty[key].is_null(), "{key}: {empty}");
+        }
     }
 
     #[test]
