@@ -1,5 +1,5 @@
-//! The command line (clap derive). The sweep is the default action; `inspect` and `init`
-//! are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
+//! The command line (clap derive). The sweep is the default action; `summary`, `inspect`
+//! and `init` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
 //! set); the grid spec stays a string because its unnamed axes come from the platform's
 //! home pose, which is only known once `--platform` has been read.
 
@@ -17,7 +17,8 @@ pub(crate) const DEFAULT_MAX_POSES: u64 = 100_000_000;
 /// Map the vibration and over-damping of a Stewart platform over its workspace.
 ///
 /// The default action is the sweep: every pose of `--grid` is analysed in parallel and
-/// written as one row to `--out` (Parquet or CSV). `inspect` prints one pose in full,
+/// written as one row to `--out` (Parquet or CSV). `summary` prints the sweep's summary
+/// of map files (e.g. the shards of a Slurm job array), `inspect` prints one pose in full,
 /// `init` writes an annotated platform file.
 #[derive(Debug, Parser)]
 #[command(name = "stewart-sweep", version, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -33,6 +34,10 @@ pub(crate) struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
+    /// Print the sweep's summary of map files: the shards of one sweep (`--shard K/N`), or
+    /// a whole one. Missing or overlapping shards, or a file of another sweep, are an error
+    /// (exit status 1) naming the shards to rerun or the file.
+    Summary(SummaryArgs),
     /// Print one pose in full: legs, K, D, N, harmonic screws, damped eigenvalues,
     /// over-damping, eigenstiffnesses.
     Inspect(InspectArgs),
@@ -112,6 +117,18 @@ pub(crate) struct SweepArgs {
     pub(crate) quiet: bool,
 }
 
+/// `summary`.
+#[derive(Debug, Args)]
+pub(crate) struct SummaryArgs {
+    /// Parquet map files written by the sweep, folders (every *.parquet below them, e.g.
+    /// Hive-style shard=K/ folders) or glob patterns ("maps/*.parquet").
+    #[arg(value_name = "FILE|DIR|GLOB", required = true)]
+    pub(crate) maps: Vec<PathBuf>,
+    /// Print one JSON object instead of the report.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
 /// `inspect`.
 #[derive(Debug, Args)]
 pub(crate) struct InspectArgs {
@@ -181,6 +198,10 @@ mod tests {
         assert!(matches!(cli.command, Some(Command::Inspect(ref a)) if a.json && a.pose == "x=0.01"));
         let cli = Cli::try_parse_from(["stewart-sweep", "init", "--symmetric"]).unwrap();
         assert!(matches!(cli.command, Some(Command::Init(ref a)) if a.symmetric));
+        let cli = Cli::try_parse_from(["stewart-sweep", "summary", "a.parquet", "maps/", "--json"]).unwrap();
+        assert!(matches!(cli.command, Some(Command::Summary(ref a)) if a.json && a.maps.len() == 2));
+        let e = Cli::try_parse_from(["stewart-sweep", "summary"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::MissingRequiredArgument);
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! `stewart-sweep`: map the vibration and over-damping of a Stewart platform over its
-//! workspace (Parquet or CSV), inspect one pose, or write a platform file.
+//! workspace (Parquet or CSV), summarise map files, inspect one pose, or write a platform
+//! file.
 //!
 //! Exit status: 0 on success (and when the reader of stdout went away, as `head` does),
 //! 2 for bad input (a message naming the argument and the value), 128 + the signal when
@@ -8,8 +9,6 @@
 mod cli;
 mod commands;
 mod format;
-// the reader of map files; its first user, `summary`, comes in the next commit
-#[allow(dead_code)]
 mod maps;
 mod output;
 mod pipeline;
@@ -81,6 +80,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Some(Command::Summary(args)) => commands::summary::run(&args),
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Init(args)) => commands::init::run(&args),
         None => commands::sweep::run(&cli.sweep),

@@ -388,6 +388,7 @@ pub(crate) struct MapBatch<'a> {
 
 impl MapBatch<'_> {
     /// The file it comes from.
+    #[allow(dead_code, reason = "for readers of other columns (plot); the summary reads typed columns")]
     pub(crate) fn file(&self) -> &MapFile {
         self.file
     }
@@ -402,12 +403,8 @@ impl MapBatch<'_> {
         self.batch.num_rows()
     }
 
-    /// Whether it has no rows.
-    pub(crate) fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// The Arrow record batch itself.
+    #[allow(dead_code, reason = "for readers of other columns (plot); the summary reads typed columns")]
     pub(crate) fn record_batch(&self) -> &RecordBatch {
         &self.batch
     }
@@ -563,6 +560,10 @@ impl Maps {
 
     /// The rows of every file, in pose-id order, as batches of `columns` (and `pose_id`), one
     /// file after another ([`MapFile::batches`]).
+    #[allow(
+        dead_code,
+        reason = "the reader of the maps as one table (plot); the summary reads file by file, in parallel"
+    )]
     pub(crate) fn batches<'a>(&'a self, columns: &'a [Column]) -> impl Iterator<Item = Result<MapBatch<'a>>> + 'a {
         self.files.iter().flat_map(move |f| -> Box<dyn Iterator<Item = Result<MapBatch<'a>>> + 'a> {
             match f.batches(columns) {

@@ -1,0 +1,84 @@
+//! `stewart-sweep summary`: the sweep's summary of map files — the shards of one sweep, or
+//! a whole one — as the sweep prints it (without its timing line), or as one JSON object.
+//! The files are read with [`crate::maps`] (checked to be of one sweep and to cover its
+//! grid exactly once), each file's rows summarised by the core's [`Summary`] on a worker
+//! thread and the files' summaries merged in pose-id order: the same as one pass.
+
+use anyhow::Result;
+use arrow_array::{Array, BooleanArray};
+use rayon::prelude::*;
+use serde_json::json;
+use stewart_vib::{Column, Summary};
+
+use super::print;
+use crate::cli::SummaryArgs;
+use crate::maps::{MapFile, Maps};
+
+/// `summary`: the report, or the JSON object, on stdout.
+pub(crate) fn run(args: &SummaryArgs) -> Result<()> {
+    let maps = Maps::open(&args.maps)?;
+    maps.check_complete()?;
+    let summary = summarise(&maps)?;
+    let legs = &maps.platform().legs;
+    let (stiffness, xi) = (legs.stiffness, legs.proportional_xi());
+    let text = if args.json {
+        let mut j = summary.to_json(&stiffness, xi);
+        j["grid"] = json!(maps.grid().to_string());
+        j["frame"] = json!(maps.frame().name());
+        j["platform"] = json!(maps.platform().name);
+        j["files"] = maps
+            .files()
+            .iter()
+            .map(|f| {
+                let ids = f.pose_ids();
+                json!({"path": f.path().display().to_string(), "shard": f.shard().to_string(), "pose_ids": [ids.start, ids.end]})
+            })
+            .collect();
+        let mut t = serde_json::to_string_pretty(&j)?;
+        t.push('\n');
+        t
+    } else {
+        summary.report(&stiffness, xi, None)
+    };
+    print(&text)
+}
+
+/// The summary of every row of `maps` (in pose-id order): an error naming the columns the
+/// summary needs that the maps lack.
+pub(crate) fn summarise(maps: &Maps) -> Result<Summary> {
+    maps.require(&Summary::columns(), "the summary")?;
+    let parts = maps.files().par_iter().map(summarise_file).collect::<Result<Vec<Summary>>>()?;
+    let mut whole = Summary::default();
+    for p in &parts {
+        whole.merge(p);
+    }
+    Ok(whole)
+}
+
+/// The summary of one file's rows, read in batches of [`Summary::columns`].
+fn summarise_file(file: &MapFile) -> Result<Summary> {
+    let mut s = Summary::default();
+    let axes: Vec<Column> = (0..6).filter_map(Column::coordinate).collect();
+    for batch in file.batches(&Summary::columns())? {
+        let b = batch?;
+        let c = axes.iter().map(|&a| b.float64(a)).collect::<Result<Vec<_>>>()?;
+        let reachable = b.boolean(Column::REACHABLE)?;
+        let singular = b.boolean(Column::SINGULAR)?;
+        let overdamped = b.boolean(Column::OVERDAMPED)?;
+        let margin = b.float64(Column::MARGIN)?;
+        let xi_req = b.float64(Column::XI_REQ)?;
+        let flag = |a: &BooleanArray, k: usize| a.is_valid(k).then(|| a.value(k));
+        for (k, id) in b.pose_ids().enumerate() {
+            s.add_cells(
+                id,
+                std::array::from_fn(|i| c[i].value(k)),
+                flag(reachable, k) == Some(true),
+                flag(singular, k),
+                flag(overdamped, k),
+                margin.is_valid(k).then(|| margin.value(k)),
+                xi_req.is_valid(k).then(|| xi_req.value(k)),
+            );
+        }
+    }
+    Ok(s)
+}
