@@ -238,29 +238,35 @@ fn grid_values_are_by_index_and_in_c_order() {
 /// sets, for the array forms people write; together the tasks cover the grid once.
 #[test]
 fn shards_from_slurm_array_environments() {
-    fn env(id: u64, min: u64, step: Option<u64>, count: u64) -> impl Fn(&str) -> Option<String> {
+    /// The variables of task `id` of an array whose ids run from `min` to `max`.
+    fn env(id: u64, min: u64, max: u64, step: Option<u64>, count: u64) -> impl Fn(&str) -> Option<String> {
         move |v: &str| match v {
             "SLURM_ARRAY_TASK_ID" => Some(id.to_string()),
             "SLURM_ARRAY_TASK_MIN" => Some(min.to_string()),
+            "SLURM_ARRAY_TASK_MAX" => Some(max.to_string()),
             "SLURM_ARRAY_TASK_STEP" => step.map(|s| s.to_string()),
             "SLURM_ARRAY_TASK_COUNT" => Some(count.to_string()),
             _ => None,
         }
     }
-    // --array=0-15, 1-16, 1-31:2, 5-5, and 0-15 with the step unset
-    let arrays: [(Vec<u64>, u64, Option<u64>); 5] = [
+    // --array=0-15, 1-16, 1-31:2, 5-5, 0-15 with the step unset, and the variables Slurm
+    // 22.05 set in a real array of --array=1-7:3 (ids 1, 4, 7) and --array=0-5%2
+    let arrays: [(Vec<u64>, u64, Option<u64>); 7] = [
         ((0..16).collect(), 0, Some(1)),
         ((1..=16).collect(), 1, Some(1)),
         ((1..=31).step_by(2).collect(), 1, Some(2)),
         (vec![5], 5, Some(1)),
         ((0..16).collect(), 0, None),
+        (vec![1, 4, 7], 1, Some(3)),
+        ((0..6).collect(), 0, Some(1)),
     ];
     let total = 1_000_003u64;
     for (ids, min, step) in arrays {
         let count = ids.len() as u64;
+        let max = *ids.last().unwrap();
         let mut covered = 0..0;
         for (k, &id) in ids.iter().enumerate() {
-            let s = Shard::from_slurm_array(env(id, min, step, count)).unwrap();
+            let s = Shard::from_slurm_array(env(id, min, max, step, count)).unwrap();
             assert_eq!(s, Shard::new(k as u64 + 1, count).unwrap(), "task {id} of {ids:?}");
             let r = s.range(total);
             assert_eq!(r.start, covered.end, "task {id}: shards must follow each other");
@@ -272,11 +278,21 @@ fn shards_from_slurm_array_environments() {
     let none = |_: &str| None::<String>;
     let msg = Shard::from_slurm_array(none).unwrap_err().to_string();
     assert!(msg.contains("SLURM_ARRAY_TASK_ID") && msg.contains("unset") && msg.contains("--shard K/N"), "{msg}");
-    let bad = |v: &str| (v == "SLURM_ARRAY_TASK_ID").then(|| "x7".to_owned()).or_else(|| env(1, 1, Some(1), 4)(v));
+    let bad = |v: &str| (v == "SLURM_ARRAY_TASK_ID").then(|| "x7".to_owned()).or_else(|| env(1, 1, 4, Some(1), 4)(v));
     let msg = Shard::from_slurm_array(bad).unwrap_err().to_string();
     assert!(msg.contains("SLURM_ARRAY_TASK_ID") && msg.contains("x7"), "{msg}");
-    let msg = Shard::from_slurm_array(env(7, 1, Some(1), 3)).unwrap_err().to_string();
-    assert!(msg.contains("evenly spaced") && msg.contains("SLURM_ARRAY_TASK_ID=7"), "{msg}");
-    assert!(Shard::from_slurm_array(env(4, 1, Some(2), 16)).is_err(), "id 4 is not on the step of 2 from 1");
-    assert!(Shard::from_slurm_array(env(0, 1, Some(1), 16)).is_err(), "id below the minimum");
+    // --array=1,3,7 as Slurm 22.05 describes it to each task: MIN=1 MAX=7 STEP=1 COUNT=3;
+    // every task refuses (task 3 is not shard 3/3, nor could task 7 be shard 7/3)
+    for id in [1, 3, 7] {
+        let msg = Shard::from_slurm_array(env(id, 1, 7, Some(1), 3)).unwrap_err().to_string();
+        assert!(msg.contains("evenly spaced") && msg.contains(&format!("SLURM_ARRAY_TASK_ID={id}")), "{msg}");
+        assert!(msg.contains("SLURM_ARRAY_TASK_MAX=7"), "{msg}");
+    }
+    assert!(Shard::from_slurm_array(env(4, 1, 31, Some(2), 16)).is_err(), "id 4 is not on the step of 2 from 1");
+    assert!(Shard::from_slurm_array(env(0, 1, 16, Some(1), 16)).is_err(), "id below the minimum");
+    assert!(Shard::from_slurm_array(env(17, 1, 16, Some(1), 16)).is_err(), "id above the maximum");
+    assert!(Shard::from_slurm_array(env(1, 1, 0, Some(1), 0)).is_err(), "no tasks");
+    let no_max = |v: &str| (v != "SLURM_ARRAY_TASK_MAX").then(|| env(2, 1, 4, Some(1), 4)(v)).flatten();
+    let msg = Shard::from_slurm_array(no_max).unwrap_err().to_string();
+    assert!(msg.contains("SLURM_ARRAY_TASK_MAX") && msg.contains("unset"), "{msg}");
 }

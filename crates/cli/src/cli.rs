@@ -103,7 +103,7 @@ pub(crate) struct SweepArgs {
     pub(crate) columns: ColumnSet,
     /// Sweep only shard K of N (1-based): a contiguous block of pose ids. The shards of one
     /// grid concatenate to the whole sweep. `auto`: this task's shard of a Slurm job array
-    /// (from SLURM_ARRAY_TASK_ID, _MIN, _STEP and _COUNT).
+    /// (from SLURM_ARRAY_TASK_ID, _MIN, _MAX, _STEP and _COUNT).
     #[arg(long, value_name = "K/N|auto", value_parser = parse_shard)]
     pub(crate) shard: Option<ShardArg>,
     /// Worker threads (default: one per core).

@@ -88,7 +88,13 @@ fn shard_auto_outside_a_job_array() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("map.parquet");
     let mut cmd = bin();
-    for v in ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_STEP", "SLURM_ARRAY_TASK_COUNT"] {
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_MAX",
+        "SLURM_ARRAY_TASK_STEP",
+        "SLURM_ARRAY_TASK_COUNT",
+    ] {
         cmd.env_remove(v);
     }
     let a = cmd.args(["--shard", "auto", "--out"]).arg(&out).assert().code(2);
@@ -97,16 +103,22 @@ fn shard_auto_outside_a_job_array() {
     for e in ["Error: --shard auto: SLURM_ARRAY_TASK_ID", "Slurm job array", "--shard K/N"] {
         assert!(stderr.contains(e), "expected {e:?} in {stderr}");
     }
-    // ids that are not evenly spaced (--array=1,3,7): no guess
+    // ids that are not evenly spaced: task 3 of --array=1,3,7, with the variables Slurm 22.05
+    // sets (STEP 1, so that (3 - 1)/1 + 1 would be shard 3 of 3): no guess
     let a = bin()
-        .envs([("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_COUNT", "3")])
-        .env_remove("SLURM_ARRAY_TASK_STEP")
+        .envs([
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "7"),
+            ("SLURM_ARRAY_TASK_STEP", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ])
         .args(["--shard", "auto", "--out"])
         .arg(&out)
         .assert()
         .code(2);
     let stderr = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
-    assert!(stderr.contains("evenly spaced") && stderr.contains("SLURM_ARRAY_TASK_ID=7"), "{stderr}");
+    assert!(stderr.contains("evenly spaced") && stderr.contains("SLURM_ARRAY_TASK_ID=3"), "{stderr}");
     assert!(files(dir.path()).is_empty());
 }
 

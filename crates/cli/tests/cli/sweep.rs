@@ -179,6 +179,7 @@ fn shard_auto_takes_the_array_tasks_shard() {
             .envs([
                 ("SLURM_ARRAY_TASK_ID", id),
                 ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_MAX", "5"),
                 ("SLURM_ARRAY_TASK_STEP", "2"),
                 ("SLURM_ARRAY_TASK_COUNT", "3"),
             ])

@@ -248,14 +248,18 @@ impl Shard {
     /// The shard of this task of a Slurm job array, from the variables Slurm gives every
     /// array task (`var` reads one: `|v| std::env::var(v).ok()`): index
     /// `(SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP + 1` (the step is
-    /// 1 when unset), count `SLURM_ARRAY_TASK_COUNT`. So `--array=0-15`, `--array=1-16` and
-    /// `--array=1-31:2` each give shards 1/16 … 16/16. An array whose ids are not evenly
-    /// spaced (`--array=1,3,7`), or no array at all, is an error naming the variables.
+    /// 1 when unset), count `SLURM_ARRAY_TASK_COUNT`. So `--array=0-15`, `--array=1-16`,
+    /// `--array=1-31:2` and `--array=0-15%4` each give shards 1/16 … 16/16. The ids must be
+    /// evenly spaced, `SLURM_ARRAY_TASK_MAX = MIN + (COUNT − 1)·STEP`: for a list such as
+    /// `--array=1,3,7` Slurm (22.05) sets `MIN=1 MAX=7 STEP=1 COUNT=3`, which every task
+    /// refuses (task 3 would otherwise sweep shard 3/3). An uneven array, or no array at
+    /// all, is an error naming the variables.
     ///
     /// ```
     /// # use stewart_vib::Shard;
     /// let env = [("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_MIN", "1"),
-    ///            ("SLURM_ARRAY_TASK_STEP", "2"), ("SLURM_ARRAY_TASK_COUNT", "16")];
+    ///            ("SLURM_ARRAY_TASK_MAX", "31"), ("SLURM_ARRAY_TASK_STEP", "2"),
+    ///            ("SLURM_ARRAY_TASK_COUNT", "16")];
     /// let var = |v: &str| env.iter().find(|(k, _)| *k == v).map(|(_, x)| x.to_string());
     /// assert_eq!(Shard::from_slurm_array(var)?, Shard::new(4, 16)?);
     /// # Ok::<(), stewart_vib::Error>(())
@@ -277,10 +281,11 @@ impl Shard {
         };
         let id = read("SLURM_ARRAY_TASK_ID", None)?;
         let min = read("SLURM_ARRAY_TASK_MIN", None)?;
+        let max = read("SLURM_ARRAY_TASK_MAX", None)?;
         let step = read("SLURM_ARRAY_TASK_STEP", Some(1))?;
         let count = read("SLURM_ARRAY_TASK_COUNT", None)?;
         let ids = format!(
-            "SLURM_ARRAY_TASK_ID={id}, SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_STEP={step}, SLURM_ARRAY_TASK_COUNT={count}"
+            "SLURM_ARRAY_TASK_ID={id}, SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_MAX={max}, SLURM_ARRAY_TASK_STEP={step}, SLURM_ARRAY_TASK_COUNT={count}"
         );
         let uneven = || {
             Error::invalid(
@@ -289,7 +294,9 @@ impl Shard {
                 "needs a job array of evenly spaced task ids (e.g. --array=0-15, 1-16 or 1-31:2)",
             )
         };
-        if step == 0 || count == 0 || id < min || (id - min) % step != 0 {
+        let even =
+            count.checked_sub(1).and_then(|n| n.checked_mul(step)).and_then(|span| span.checked_add(min)) == Some(max);
+        if step == 0 || count == 0 || !even || id < min || id > max || (id - min) % step != 0 {
             return Err(uneven());
         }
         let index = (id - min) / step + 1;
