@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one command that runs every check of the project: formatting, clippy with warnings
-# denied, the whole workspace's Rust tests and doctests, and the Python wheel's pytest suite
-# in a virtual environment this script creates. Installs what it needs; safe to re-run.
+# denied, the whole workspace's Rust tests and doctests, the Slurm example on a real
+# single-node Slurm (scripts/slurm-test.sh, as root), and the Python wheel's pytest suite in
+# a virtual environment this script creates. Installs what it needs; safe to re-run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -25,6 +26,9 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 step "Rust tests (nextest) and doctests"
 cargo nextest run --workspace --exclude stewart-vib-py --locked --no-fail-fast
 cargo test --workspace --exclude stewart-vib-py --locked --doc
+
+step "Slurm: the example job array on a real single-node Slurm (scripts/slurm-test.sh)"
+scripts/slurm-test.sh
 
 if [ -f crates/py/pyproject.toml ]; then
   step "Python wheel and pytest"
