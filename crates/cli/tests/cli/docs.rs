@@ -39,7 +39,34 @@ fn readme_lists_every_column_group_and_flag() {
         "--pose",
         "--json",
         "--symmetric",
+        "stewart-sweep summary",
+        "examples/slurm/map.sbatch",
+        "examples/slurm/summary.sbatch",
+        "scripts/slurm-test.sh",
     ] {
         assert!(r.contains(flag), "{flag} not in the README");
+    }
+}
+
+#[test]
+fn readme_lists_every_field_of_the_summarys_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("m.parquet");
+    crate::common::bin().args(["--grid", "x=-0.1:0.1:3", "-q", "--out"]).arg(&map).assert().success();
+    let a = crate::common::bin().arg("summary").arg(&map).arg("--json").assert().success();
+    let j: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let r = readme();
+    let section = &r[r.find("## Summary of map files").unwrap()..];
+    let section = &section[..section[3..].find("\n## ").unwrap()];
+    let keys: Vec<&String> = j.as_object().unwrap().keys().collect();
+    assert!(keys.len() >= 14, "{keys:?}");
+    for k in keys {
+        assert!(section.contains(&format!("`{k}`")), "--json field {k} not in the README's summary section");
+    }
+    for k in ["value", "verdict", "pose_id", "pose", "coordinates"] {
+        assert!(j["min_margin"].get(k).is_some() && section.contains(&format!("`{k}`")), "{k}");
+    }
+    for k in ["path", "shard", "pose_ids"] {
+        assert!(j["files"][0].get(k).is_some() && section.contains(&format!("`{k}`")), "{k}");
     }
 }
