@@ -12,8 +12,9 @@
 # exports the submitting shell's environment): GRID, PLATFORM (a platform file; the
 # embedded default platform when unset), MAPS (the folder, default maps). The array's size
 # is the number of shards: --array=1-16 here, or on the command line (sbatch --array=1-64).
-# Rerun one missing shard K of N into its file: sbatch --array=K --export=ALL,SHARD=K/N
-# examples/slurm/map.sbatch
+# Files are named by task id, so keep --array=1-N: task K is then shard K/N, and one missing
+# shard K of N is rerun into its own file with
+#   sbatch --array=K --export=ALL,SHARD=K/N examples/slurm/map.sbatch
 #SBATCH --job-name=hexapod-map
 #SBATCH --array=1-16
 #SBATCH --cpus-per-task=8

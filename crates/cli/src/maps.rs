@@ -388,7 +388,7 @@ pub(crate) struct MapBatch<'a> {
 
 impl MapBatch<'_> {
     /// The file it comes from.
-    #[allow(dead_code, reason = "for readers of other columns (plot); the summary reads typed columns")]
+    #[allow(dead_code, reason = "for readers of the maps as one table (plot)")]
     pub(crate) fn file(&self) -> &MapFile {
         self.file
     }
@@ -401,6 +401,12 @@ impl MapBatch<'_> {
     /// Its number of rows.
     pub(crate) fn len(&self) -> usize {
         self.batch.num_rows()
+    }
+
+    /// Whether it has no rows.
+    #[allow(dead_code, reason = "for readers of the maps as one table (plot)")]
+    pub(crate) fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// The Arrow record batch itself.
