@@ -5,7 +5,9 @@
 #   - every task and the summary job completed with exit status 0,
 #   - the shards' rows, in shard order, are the rows of the same sweep unsharded, cell for cell
 #     (a Rust test that reads both with the parquet crate: slurm::shards_are_the_whole_sweep),
-#   - the summary job printed what the unsharded sweep prints as its summary, timing line aside.
+#   - the summary job printed what the unsharded sweep prints as its summary, timing line aside,
+#   - with one shard lost, the summary names it (--shard 3/4, exit status 1), and the rerun the
+#     README gives (sbatch --array=3 --export=ALL,SHARD=3/4 …) writes the same file again.
 #
 # Needs root. Installs Debian's slurmctld, slurmd, slurm-client and munge (Slurm 22.05) and
 # iproute2 when missing. Everything else lives in a temporary folder: munge's key and socket,
@@ -260,4 +262,20 @@ STEWART_SLURM_MAPS="$work/run/maps" STEWART_SLURM_WHOLE="$work/run/whole.parquet
   || { cat "$work/rows.log" >&2; die "the shards' rows are not the unsharded sweep's rows"; }
 grep -q '1 test run: 1 passed' "$work/rows.log" || { cat "$work/rows.log" >&2; die "the rows' test did not run"; }
 say "the 4 shards' rows are the unsharded sweep's rows"
+
+# --- a lost shard: the summary names it, the README's rerun brings it back ---------------
+cd "$work/run"
+mv maps/shard-3.parquet lost-shard-3.parquet
+if stewart-sweep summary maps >/dev/null 2>report.txt; then die "the summary of 3 of 4 shards succeeded"; fi
+grep -q 'missing shard 3/4 (pose ids [0-9]*\.\.[0-9]*); rerun it with --shard 3/4$' report.txt \
+  || { cat report.txt >&2; die "the summary did not name the missing shard 3/4"; }
+rerun=$(sbatch --parsable --array=3 --cpus-per-task=1 --export=ALL,SHARD=3/4 "$root/examples/slurm/map.sbatch")
+again=$(sbatch --parsable --dependency=afterok:"$rerun" "$root/examples/slurm/summary.sbatch")
+wait_done "$rerun"
+[ "$(ok_count "$rerun")" = 1 ] || { scontrol -o show job "$rerun" >&2; logs; die "the rerun of shard 3/4 failed"; }
+wait_done "$again"
+[ "$(ok_count "$again")" = 1 ] || { scontrol -o show job "$again" >&2; logs; die "the summary after the rerun failed"; }
+cmp -s lost-shard-3.parquet maps/shard-3.parquet || die "the rerun shard 3/4 differs from the array's"
+diff -u want.txt "summary-$again.out" >&2 || die "the summary after the rerun is not the unsharded sweep's"
+say "a lost shard is named (--shard 3/4), and rerun as the README says it is the same file"
 say "passed"

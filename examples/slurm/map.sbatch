@@ -13,7 +13,7 @@
 # embedded default platform when unset), MAPS (the folder, default maps). The array's size
 # is the number of shards: --array=1-16 here, or on the command line (sbatch --array=1-64).
 # Files are named by task id, so keep --array=1-N: task K is then shard K/N, and one missing
-# shard K of N is rerun into its own file with
+# shard K of N is rerun into its own file with (and the first submission's other options)
 #   sbatch --array=K --export=ALL,SHARD=K/N examples/slurm/map.sbatch
 #SBATCH --job-name=hexapod-map
 #SBATCH --array=1-16
