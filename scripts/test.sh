@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one command that runs every check of the project: formatting, clippy with warnings
-# denied, the whole workspace's Rust tests and doctests, and the Python wheel's pytest suite
-# in a virtual environment this script creates. Installs what it needs; safe to re-run.
+# denied, the whole workspace's Rust tests and doctests, the Slurm example on a real
+# single-node Slurm (scripts/slurm-test.sh, as root), and the Python wheel's pytest suite in
+# a virtual environment this script creates. Installs what it needs; safe to re-run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -27,6 +28,9 @@ step "Rust tests (nextest) and doctests"
 # crate to it (feature unification), so it runs on its own below
 cargo nextest run --workspace --exclude stewart-vib-py --exclude stewart-vib-x86-v4-check --locked --no-fail-fast
 cargo test --workspace --exclude stewart-vib-py --exclude stewart-vib-x86-v4-check --locked --doc
+
+step "Slurm: the example job array on a real single-node Slurm (scripts/slurm-test.sh)"
+scripts/slurm-test.sh
 
 step "the core crate as published: cargo publish --dry-run, doctests of the unpacked crate"
 # The packaged crate is its own workspace, without our profiles: give it the same dev
