@@ -10,6 +10,7 @@ mod commands;
 mod format;
 mod output;
 mod pipeline;
+mod plot;
 mod signals;
 
 use std::process::ExitCode;
