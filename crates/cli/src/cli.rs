@@ -1,12 +1,14 @@
-//! The command line (clap derive). The sweep is the default action; `summary`, `inspect`
-//! and `init` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
+//! The command line (clap derive). The sweep is the default action; `summary`, `inspect`,
+//! `init` and `plot` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
 //! set); the grid spec stays a string because its unnamed axes come from the platform's
 //! home pose, which is only known once `--platform` has been read.
 
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use stewart_vib::{Column, FrameChoice, Shard, parse_columns};
+use stewart_vib::{AXES, COLUMNS, Column, FrameChoice, Shard, parse_columns};
+
+use crate::plot::Reduce;
 
 /// The grid used when `--grid` is omitted: a 41×41 map of x and y around the home pose.
 pub(crate) const DEFAULT_GRID: &str = "x=-0.1:0.1:41,y=-0.1:0.1:41";
@@ -19,7 +21,7 @@ pub(crate) const DEFAULT_MAX_POSES: u64 = 100_000_000;
 /// The default action is the sweep: every pose of `--grid` is analysed in parallel and
 /// written as one row to `--out` (Parquet or CSV). `summary` prints the sweep's summary
 /// of map files (e.g. the shards of a Slurm job array), `inspect` prints one pose in full,
-/// `init` writes an annotated platform file.
+/// `init` writes an annotated platform file, `plot` draws a map as a heat map.
 #[derive(Debug, Parser)]
 #[command(name = "stewart-sweep", version, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct Cli {
@@ -43,6 +45,9 @@ pub(crate) enum Command {
     Inspect(InspectArgs),
     /// Write an annotated platform file (the embedded default platform's values).
     Init(InitArgs),
+    /// Draw one column of a map as a heat map over two grid axes (PNG or SVG), with the
+    /// over-damping boundary, unreachable and singular poses marked.
+    Plot(PlotArgs),
 }
 
 /// Which platform, and the frame of the matrices.
@@ -158,6 +163,105 @@ pub(crate) struct InitArgs {
     pub(crate) out: Option<PathBuf>,
 }
 
+/// The default `--size` of a plot.
+pub(crate) const DEFAULT_PLOT_SIZE: &str = "800x600";
+
+/// `--where`: grid axes fixed at values (axis index, value in the grid's units).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Wheres(pub(crate) Vec<(usize, f64)>);
+
+/// `--size`: width and height in pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Size(pub(crate) u32, pub(crate) u32);
+
+/// `plot`.
+#[derive(Debug, Args)]
+pub(crate) struct PlotArgs {
+    /// Map files written by the sweep (Parquet): files, folders (every *.parquet below) or
+    /// glob patterns; the shards of one grid are read together.
+    #[arg(value_name = "MAP", required = true, num_args = 1..)]
+    pub(crate) maps: Vec<PathBuf>,
+    /// The grid axis across the picture: x, y, z (m), roll, pitch or yaw (deg).
+    #[arg(long, value_name = "AXIS", value_parser = parse_axis)]
+    pub(crate) x: usize,
+    /// The grid axis up the picture.
+    #[arg(long, value_name = "AXIS", value_parser = parse_axis)]
+    pub(crate) y: usize,
+    /// The column to colour by (any column of the map; a boolean such as overdamped is
+    /// drawn in two colours).
+    #[arg(long, value_name = "COLUMN", default_value = "margin", value_parser = parse_column)]
+    pub(crate) value: Column,
+    /// Fix other grid axes: AXIS=V,… in the grid's units (m, deg). V must be one of the
+    /// axis's grid values (exactly, up to rounding in the last digits); otherwise the error
+    /// names the nearest ones.
+    #[arg(long = "where", value_name = "AXIS=V,…", allow_hyphen_values = true, value_parser = parse_wheres)]
+    pub(crate) wheres: Option<Wheres>,
+    /// Reduce the grid axes that are neither plotted nor fixed by --where: the least or the
+    /// greatest value over them at each cell (e.g. the worst margin over all orientations:
+    /// --reduce min). Required when such an axis has more than one value.
+    #[arg(long, value_enum)]
+    pub(crate) reduce: Option<Reduce>,
+    /// Picture size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = DEFAULT_PLOT_SIZE, value_parser = parse_size)]
+    pub(crate) size: Size,
+    /// Output file: .png or .svg.
+    #[arg(long, short, value_name = "PATH")]
+    pub(crate) out: PathBuf,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
+}
+
+/// A grid axis by name.
+fn parse_axis(s: &str) -> Result<usize, String> {
+    let name = s.trim();
+    AXES.iter()
+        .position(|a| *a == name)
+        .ok_or_else(|| format!("{name:?} is not a grid axis; the axes are x, y, z (m), roll, pitch, yaw (deg)"))
+}
+
+fn parse_column(s: &str) -> Result<Column, String> {
+    let name = s.trim();
+    Column::named(name).ok_or_else(|| {
+        let names: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
+        format!("{name:?} is not a column of a map; the columns are {}", names.join(", "))
+    })
+}
+
+fn parse_wheres(s: &str) -> Result<Wheres, String> {
+    let mut out: Vec<(usize, f64)> = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (name, v) = part.split_once('=').ok_or_else(|| format!("{part:?} must be written AXIS=VALUE"))?;
+        let axis = parse_axis(name)?;
+        let v: f64 = v.trim().parse().map_err(|_| format!("{part:?}: {:?} is not a number", v.trim()))?;
+        if !v.is_finite() {
+            return Err(format!("{part:?}: the value must be finite"));
+        }
+        if out.iter().any(|&(a, _)| a == axis) {
+            return Err(format!("axis {} is given twice", AXES[axis]));
+        }
+        out.push((axis, v));
+    }
+    if out.is_empty() {
+        return Err("empty; write AXIS=VALUE,… (e.g. yaw=0)".to_owned());
+    }
+    Ok(Wheres(out))
+}
+
+fn parse_size(s: &str) -> Result<Size, String> {
+    const RANGE: std::ops::RangeInclusive<u32> = 200..=10_000;
+    let (w, h) = s.trim().split_once(['x', 'X']).ok_or("must be WIDTHxHEIGHT in pixels, e.g. 800x600")?;
+    let px = |t: &str| -> Result<u32, String> {
+        let v: u32 = t.trim().parse().map_err(|_| format!("{t:?} is not a whole number of pixels"))?;
+        if RANGE.contains(&v) {
+            Ok(v)
+        } else {
+            Err(format!("{v} pixels is outside {}..={}", RANGE.start(), RANGE.end()))
+        }
+    };
+    Ok(Size(px(w)?, px(h)?))
+}
+
 fn parse_frame(s: &str) -> Result<FrameChoice, stewart_vib::Error> {
     s.parse()
 }
@@ -227,5 +331,70 @@ mod tests {
             let e = Cli::try_parse_from(["stewart-sweep", "--out", "-", bad[0], bad[1]]).unwrap_err();
             assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation, "{bad:?}");
         }
+    }
+
+    #[test]
+    fn plot_arguments() {
+        let cli =
+            Cli::try_parse_from(["stewart-sweep", "plot", "a.parquet", "b/", "--x", "x", "--y", "yaw", "-o", "m.png"])
+                .unwrap();
+        let Some(Command::Plot(a)) = cli.command else { panic!("not plot") };
+        assert_eq!(a.maps, [PathBuf::from("a.parquet"), PathBuf::from("b/")]);
+        assert_eq!((a.x, a.y), (0, 5));
+        assert_eq!(a.value, Column::MARGIN);
+        assert_eq!(a.size, Size(800, 600));
+        assert!(a.wheres.is_none() && a.reduce.is_none());
+        let cli = Cli::try_parse_from([
+            "stewart-sweep",
+            "plot",
+            "m.parquet",
+            "--x",
+            "roll",
+            "--y",
+            "pitch",
+            "--value",
+            "overdamped",
+            "--where",
+            "x=-0.05, yaw=10",
+            "--reduce",
+            "max",
+            "--size",
+            "1200X900",
+            "--out",
+            "m.svg",
+        ])
+        .unwrap();
+        let Some(Command::Plot(a)) = cli.command else { panic!("not plot") };
+        assert_eq!(a.value, Column::OVERDAMPED);
+        assert_eq!(a.wheres, Some(Wheres(vec![(0, -0.05), (5, 10.0)])));
+        assert_eq!(a.reduce, Some(Reduce::Max));
+        assert_eq!(a.size, Size(1200, 900));
+        for (flag, bad, why) in [
+            ("--x", "q", "not a grid axis"),
+            ("--value", "nope", "not a column"),
+            ("--where", "q=1", "not a grid axis"),
+            ("--where", "yaw", "AXIS=VALUE"),
+            ("--where", "yaw=a", "not a number"),
+            ("--where", "yaw=inf", "finite"),
+            ("--where", "yaw=1,yaw=2", "twice"),
+            ("--where", "", "empty"),
+            ("--size", "800", "WIDTHxHEIGHT"),
+            ("--size", "80x600", "outside"),
+            ("--size", "axb", "whole number"),
+        ] {
+            let mut argv = vec!["stewart-sweep", "plot", "m.parquet", "--x", "x", "--y", "y", "-o", "m.png"];
+            if flag == "--x" {
+                argv[4] = bad;
+            } else {
+                argv.extend([flag, bad]);
+            }
+            let e = Cli::try_parse_from(argv).unwrap_err();
+            assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation, "{flag} {bad}");
+            assert!(e.to_string().contains(why), "{flag} {bad}: {e}");
+        }
+        // MAP, --x, --y and --out are required
+        assert!(Cli::try_parse_from(["stewart-sweep", "plot", "--x", "x", "--y", "y", "-o", "m.png"]).is_err());
+        assert!(Cli::try_parse_from(["stewart-sweep", "plot", "m.parquet", "--y", "y", "-o", "m.png"]).is_err());
+        assert!(Cli::try_parse_from(["stewart-sweep", "plot", "m.parquet", "--x", "x", "--y", "y"]).is_err());
     }
 }

@@ -1,6 +1,6 @@
 //! `stewart-sweep`: map the vibration and over-damping of a Stewart platform over its
-//! workspace (Parquet or CSV), summarise map files, inspect one pose, or write a platform
-//! file.
+//! workspace (Parquet or CSV), summarise map files, inspect one pose, write a platform
+//! file, or plot a map.
 //!
 //! Exit status: 0 on success (and when the reader of stdout went away, as `head` does),
 //! 2 for bad input (a message naming the argument and the value), 128 + the signal when
@@ -84,6 +84,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Summary(args)) => commands::summary::run(&args),
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Init(args)) => commands::init::run(&args),
+        Some(Command::Plot(args)) => commands::plot::run(&args),
         None => commands::sweep::run(&cli.sweep),
     }
 }

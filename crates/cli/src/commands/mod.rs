@@ -1,9 +1,10 @@
-//! The commands: the sweep (the default action), `summary`, `inspect` and `init`, each
-//! from its parsed arguments to its output.
+//! The commands: the sweep (the default action), `summary`, `inspect`, `init` and `plot`,
+//! each from its parsed arguments to its output.
 
 pub(crate) mod init;
 pub(crate) mod inspect;
 mod metadata;
+pub(crate) mod plot;
 pub(crate) mod summary;
 pub(crate) mod sweep;
 

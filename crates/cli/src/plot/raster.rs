@@ -115,7 +115,8 @@ impl Selection {
                 return Err(input_error(format!("{arg}: axis {} is given twice", AXES[i])));
             }
             given[i] = true;
-            roles[i] = Role::Fixed(grid_index(&axes[i], v).map_err(|why| input_error(format!("{arg}: {why}")))?);
+            roles[i] =
+                Role::Fixed(grid_index(AXES[i], &axes[i], v).map_err(|why| input_error(format!("{arg}: {why}")))?);
         }
         for i in 0..6 {
             if roles[i] == Role::Reduced && axes[i].count == 1 {
@@ -176,6 +177,7 @@ impl Selection {
     }
 
     /// The grid's poses that fall into each cell.
+    #[cfg(test)]
     pub(crate) fn poses_per_cell(&self) -> u64 {
         (0..6).filter(|&i| self.roles[i] == Role::Reduced).map(|i| self.axes[i].count).product()
     }
@@ -207,7 +209,7 @@ impl Selection {
 
 /// The index of `v` on `axis`: a grid value, up to rounding in its last digits (a millionth
 /// of the step), else an error naming the nearest values.
-fn grid_index(axis: &Axis, v: f64) -> Result<u64, String> {
+fn grid_index(name: &str, axis: &Axis, v: f64) -> Result<u64, String> {
     let spec = if axis.count == 1 {
         format!("the single value {}", axis.start)
     } else {
@@ -218,7 +220,7 @@ fn grid_index(axis: &Axis, v: f64) -> Result<u64, String> {
         return if (v - axis.start).abs() <= tol {
             Ok(0)
         } else {
-            Err(format!("the grid's axis has {spec}; {v} is not on it"))
+            Err(format!("the grid's {name} axis has {spec}; {v} is not on it"))
         };
     }
     let step = (axis.stop - axis.start) / (axis.count - 1) as f64;
@@ -235,7 +237,7 @@ fn grid_index(axis: &Axis, v: f64) -> Result<u64, String> {
     } else {
         format!("the nearest are {} and {}", axis.value(below), axis.value(above))
     };
-    Err(format!("{v} is not a value of the grid's axis {spec}; {near}"))
+    Err(format!("{v} is not a value of the grid's {name} axis {spec}; {near}"))
 }
 
 /// One row as the raster needs it.
