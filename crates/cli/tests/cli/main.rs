@@ -1,7 +1,7 @@
 //! End-to-end tests of the `stewart-sweep` binary: bad input, sweep output read back with
 //! the parquet crate, CSV vs Parquet, thread- and shard-independence, inspect against the
-//! core library, summaries of shards, init and the example platform files, interruptions
-//! and closed pipes.
+//! core library, summaries of shards, plots of maps, init and the example platform files,
+//! interruptions and closed pipes.
 
 mod common;
 mod docs;
@@ -9,5 +9,6 @@ mod errors;
 mod init;
 mod inspect;
 mod interrupt;
+mod plot;
 mod summary;
 mod sweep;
