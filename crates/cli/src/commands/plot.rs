@@ -308,7 +308,7 @@ mod tests {
         for l in &lines {
             for p in &l.points {
                 let (i, j) = (p[0].floor() as usize, p[1].floor() as usize);
-                let (a, b) = if p[0].fract() != 0.0 { (at(i, j), at(i + 1, j)) } else { (at(i, j), at(i, j + 1)) };
+                let (a, b) = if p[0].fract() == 0.0 { (at(i, j), at(i, j + 1)) } else { (at(i, j), at(i + 1, j)) };
                 assert!((a > 0.0) != (b > 0.0) && !a.is_nan() && !b.is_nan(), "{p:?}: margins {a} and {b}");
                 // and where the linear interpolation of the two puts zero
                 let t = p[0].fract().max(p[1].fract());

@@ -252,7 +252,7 @@ mod tests {
             // corner below, i.e. its two points are near corner 1 = (1, 0) or corner 3 = (0, 1)
             for l in &lines {
                 let [p, q] = [l.points[0], l.points[1]];
-                let mid = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
+                let mid = [f64::midpoint(p[0], q[0]), f64::midpoint(p[1], q[1])];
                 let cut_off_below = (mid[0] > 0.5) != (mid[1] > 0.5);
                 assert_eq!(cut_off_below, joined, "{v:?}: {lines:?}");
             }

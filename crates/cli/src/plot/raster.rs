@@ -346,7 +346,7 @@ mod tests {
         let s = Selection::new(&g, 0, 1, &[], Some(Reduce::Min)).unwrap();
         let a = g.axes();
         let index = |axis: &Axis, v: f64| (0..axis.count).find(|&i| axis.value(i) == v).unwrap();
-        let mut hits = vec![0; 12];
+        let mut hits = [0; 12];
         for id in 0..g.len() {
             let c = g.coordinates(id);
             let want = index(&a[0], c[0]) + 4 * index(&a[1], c[1]);

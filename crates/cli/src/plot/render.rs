@@ -240,10 +240,10 @@ fn draw<DB: DrawingBackend>(
     // title and subtitle
     let (top, rest) = root.split_vertically(px(54.0));
     let centre = Pos::new(HPos::Center, VPos::Top);
-    top.draw(&Text::new(fig.title.clone(), (w as i32 / 2, px(8.0)), font(20.0).pos(centre)))?;
+    top.draw(&Text::new(fig.title.clone(), (w.cast_signed() / 2, px(8.0)), font(20.0).pos(centre)))?;
     top.draw(&Text::new(
         fig.subtitle.clone(),
-        (w as i32 / 2, px(33.0)),
+        (w.cast_signed() / 2, px(33.0)),
         font(13.0).color(&RGBColor(70, 70, 70)).pos(centre),
     ))?;
 
@@ -287,12 +287,12 @@ fn draw<DB: DrawingBackend>(
     }
     // lay the legend out in rows
     let legend_font = font(13.0);
-    let (lw, rest_h) = (rest.dim_in_pixel().0 as i32, rest.dim_in_pixel().1 as i32);
+    let (lw, rest_h) = (rest.dim_in_pixel().0.cast_signed(), rest.dim_in_pixel().1.cast_signed());
     let (mark_w, gap, row_h, left) = (px(22.0), px(20.0), px(22.0), px(20.0));
     let mut placed = Vec::new();
     let (mut x, mut row) = (left, 0);
     for (mark, text) in legend {
-        let tw = rest.estimate_text_size(&text, &legend_font)?.0 as i32;
+        let tw = rest.estimate_text_size(&text, &legend_font)?.0.cast_signed();
         let item = mark_w + px(6.0) + tw;
         if x > left && x + item > lw - left {
             (x, row) = (left, row + 1);
@@ -324,7 +324,7 @@ fn draw<DB: DrawingBackend>(
     // the map and, beside it, the colour bar or the boolean key
     let (mw, _) = middle.dim_in_pixel();
     let side_w = px(if matches!(fig.kind, Kind::Boolean { .. }) { 30.0 } else { 130.0 });
-    let (main, side) = middle.split_horizontally(mw as i32 - side_w);
+    let (main, side) = middle.split_horizontally(mw.cast_signed() - side_w);
     let (x0, x1) = (r.x_value(-0.5), r.x_value(r.nx as f64 - 0.5));
     let (y0, y1) = (r.y_value(-0.5), r.y_value(r.ny as f64 - 0.5));
     let (xa, xb) = (x0.min(x1), x0.max(x1));
@@ -420,7 +420,7 @@ fn draw<DB: DrawingBackend>(
             let mut ticks_w = 0;
             for k in 0..=8 {
                 let v = scale.lo + (scale.hi - scale.lo) * f64::from(k) / 8.0;
-                ticks_w = ticks_w.max(side.estimate_text_size(&fv(&v), &font(13.0))?.0 as i32);
+                ticks_w = ticks_w.max(side.estimate_text_size(&fv(&v), &font(13.0))?.0.cast_signed());
             }
             let bar_w = px(24.0);
             let labels_w = (ticks_w + px(34.0)).min(side_w - bar_w - px(6.0));

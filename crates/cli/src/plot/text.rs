@@ -51,7 +51,7 @@ fn draw_glyphs(font: &FontRef<'static>, size: f64, text: &str, mut pixel: impl F
         let glyph = id.with_scale_and_position(f.scale(), point(caret, ascent));
         if let Some(outline) = font.outline_glyph(glyph) {
             let b = outline.px_bounds();
-            outline.draw(|x, y, cov| pixel(b.min.x as i32 + x as i32, b.min.y as i32 + y as i32, cov));
+            outline.draw(|x, y, cov| pixel(b.min.x as i32 + x.cast_signed(), b.min.y as i32 + y.cast_signed(), cov));
         }
         caret += f.h_advance(id);
         prev = Some(id);
