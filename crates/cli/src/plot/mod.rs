@@ -114,7 +114,7 @@ pub(crate) fn figure<'a>(
     let title = format!("{platform}: {} over {} and {}", column.name(), AXES[x], AXES[y]);
     Figure {
         title,
-        subtitle: parts.join("; "),
+        subtitle: parts,
         x_label: format!("{} ({})", AXES[x], unit_text(x)),
         y_label: format!("{} ({})", AXES[y], unit_text(y)),
         raster: r,

@@ -66,7 +66,8 @@ pub(crate) enum Kind {
 #[derive(Clone, Debug)]
 pub(crate) struct Figure<'a> {
     pub(crate) title: String,
-    pub(crate) subtitle: String,
+    /// The subtitle's parts, joined by `; ` into as many lines as the width needs.
+    pub(crate) subtitle: Vec<String>,
     pub(crate) x_label: String,
     pub(crate) y_label: String,
     pub(crate) raster: &'a Raster,
@@ -237,15 +238,25 @@ fn draw<DB: DrawingBackend>(
     let font = |size: f64| TextStyle::from((FONT, size * s).into_font());
     root.fill(&WHITE)?;
 
-    // title and subtitle
-    let (top, rest) = root.split_vertically(px(54.0));
+    // title and subtitle, the subtitle's parts in as many lines as fit the width
+    let sub_font = font(13.0).color(&RGBColor(70, 70, 70));
+    let mut lines: Vec<String> = Vec::new();
+    for part in &fig.subtitle {
+        let joined = lines.last().map(|l| format!("{l}; {part}"));
+        match joined {
+            Some(j) if root.estimate_text_size(&j, &sub_font)?.0 + 2 * px(12.0).cast_unsigned() <= w => {
+                *lines.last_mut().expect("a line") = j;
+            }
+            _ => lines.push(part.clone()),
+        }
+    }
+    let line_h = px(18.0);
+    let (top, rest) = root.split_vertically(px(36.0) + line_h * lines.len().max(1) as i32);
     let centre = Pos::new(HPos::Center, VPos::Top);
     top.draw(&Text::new(fig.title.clone(), (w.cast_signed() / 2, px(8.0)), font(20.0).pos(centre)))?;
-    top.draw(&Text::new(
-        fig.subtitle.clone(),
-        (w.cast_signed() / 2, px(33.0)),
-        font(13.0).color(&RGBColor(70, 70, 70)).pos(centre),
-    ))?;
+    for (k, line) in lines.into_iter().enumerate() {
+        top.draw(&Text::new(line, (w.cast_signed() / 2, px(34.0) + line_h * k as i32), sub_font.pos(centre)))?;
+    }
 
     let scale = match &fig.kind {
         Kind::Continuous { signed, .. } => {

@@ -1,5 +1,5 @@
 //! The README stays in step with the code: the main command, the test command, every
-//! column, every flag.
+//! column, every flag, the picture.
 
 fn readme() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap()
@@ -39,7 +39,49 @@ fn readme_lists_every_column_group_and_flag() {
         "--pose",
         "--json",
         "--symmetric",
+        "--x",
+        "--y",
+        "--value",
+        "--where",
+        "--reduce",
+        "--size",
     ] {
         assert!(r.contains(flag), "{flag} not in the README");
     }
+}
+
+/// The README's picture is what `plot` makes of the quick start's map, as the README says.
+#[test]
+fn readme_picture_is_the_quick_start_map_plotted() {
+    let r = readme();
+    let command = "stewart-sweep plot map.parquet --x x --y y -o docs/map.png";
+    assert!(r.contains(command) && r.contains("](docs/map.png)"));
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let committed = root.join("docs/map.png");
+    let size = std::fs::metadata(&committed).unwrap().len();
+    assert!(size < 200_000, "docs/map.png is {size} bytes");
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("map.parquet");
+    let grid = r.split("--grid \"").nth(1).unwrap().split('"').next().unwrap();
+    assert_eq!(grid, "x=-0.1:0.1:101,y=-0.1:0.1:101");
+    crate::common::bin().args(["--grid", grid, "--quiet", "--out"]).arg(&map).assert().success();
+    let fresh = dir.path().join("map.png");
+    crate::common::bin()
+        .arg("plot")
+        .arg(&map)
+        .args(["--x", "x", "--y", "y", "--quiet", "-o"])
+        .arg(&fresh)
+        .assert()
+        .success();
+    let pixels = |p: &std::path::Path| {
+        let mut reader =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap())).read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        ((info.width, info.height), buf)
+    };
+    assert!(
+        pixels(&committed) == pixels(&fresh),
+        "docs/map.png is not what plot draws now; rerun the README's quick start and `{command}`"
+    );
 }
