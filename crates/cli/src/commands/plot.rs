@@ -62,8 +62,8 @@ pub(crate) fn run(args: &PlotArgs) -> Result<()> {
         };
         return Err(input_error(format!("--value {}: nothing to plot: {why}", args.value.name())));
     }
-    let (boundary, label) = plot::boundary(&raster);
-    let figure = plot::figure(&raster, &boundary, label, &maps.platform().name, args.value);
+    let boundary = plot::boundary(&raster);
+    let figure = plot::figure(&raster, &boundary, &maps.platform().name, args.value);
     let bytes = plot::render::render(&figure, (args.size.0, args.size.1), format)?;
     write(&args.out, &bytes)?;
     if !args.quiet {
@@ -292,8 +292,9 @@ mod tests {
         let maps = Maps::open(&paths).unwrap();
         let grid = maps.grid().clone();
         let r = read(&maps, Selection::new(&grid, 0, 1, &[], None).unwrap(), Column::MARGIN).unwrap();
-        let (lines, label) = plot::boundary(&r);
-        assert!(label.starts_with("margin = 0"));
+        let b = plot::boundary(&r);
+        assert!(b.label.starts_with("margin = 0"));
+        let lines = b.lines;
         assert!(!lines.is_empty());
         // the margin at each node, from the file's rows by their coordinates
         let mut margin = vec![f64::NAN; 41 * 37];

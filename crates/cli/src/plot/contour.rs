@@ -135,6 +135,37 @@ fn join(segments: &[[Edge; 2]], point: impl Fn(Edge) -> [f64; 2]) -> Vec<Polylin
     out
 }
 
+/// The field at fractional index `q` by bilinear interpolation of its cell's corners (NaN
+/// outside the grid or beside a missing node).
+pub(crate) fn bilinear(field: &[f64], nx: usize, ny: usize, q: [f64; 2]) -> f64 {
+    let inside = |v: f64, n: usize| v >= 0.0 && v <= (n - 1) as f64;
+    if nx < 2 || ny < 2 || !inside(q[0], nx) || !inside(q[1], ny) {
+        return f64::NAN;
+    }
+    let (i, j) = ((q[0].floor() as usize).min(nx - 2), (q[1].floor() as usize).min(ny - 2));
+    let (s, t) = (q[0] - i as f64, q[1] - j as f64);
+    let at = |i: usize, j: usize| field[i + nx * j];
+    let bottom = at(i, j) + (at(i + 1, j) - at(i, j)) * s;
+    let top = at(i, j + 1) + (at(i + 1, j + 1) - at(i, j + 1)) * s;
+    bottom + (top - bottom) * t
+}
+
+/// Which way from `q` (on the level set) along `d` (index units) the field is at or below
+/// the level: `Some(1.0)` along `d`, `Some(-1.0)` against it, `None` when the field does
+/// not tell (both sides alike, or a missing node).
+pub(crate) fn side_below(field: &[f64], nx: usize, ny: usize, level: f64, q: [f64; 2], d: [f64; 2]) -> Option<f64> {
+    let f = |k: f64| bilinear(field, nx, ny, [q[0] + k * d[0], q[1] + k * d[1]]);
+    let (ahead, behind) = (f(1.0), f(-1.0));
+    if ahead.is_nan() || behind.is_nan() {
+        return None;
+    }
+    match (ahead <= level, behind <= level) {
+        (true, false) => Some(1.0),
+        (false, true) => Some(-1.0),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,6 +309,33 @@ mod tests {
         assert!(contour(&[f64::NAN; 4], 2, 2, 0.0).is_empty());
         // one row or one column of nodes has no cells
         assert!(contour(&[1.0, -1.0, 1.0], 3, 1, 0.0).is_empty());
+    }
+
+    #[test]
+    fn bilinear_is_exact_on_bilinear_fields_and_the_side_below_points_inwards() {
+        let (n, r) = (21, 0.5);
+        let (field, x) = sample(n, -1.0, 1.0, |a, b| 0.3 + 2.0 * a - b + 0.5 * a * b);
+        for q in [[0.0, 0.0], [3.25, 7.5], [19.9, 0.1], [20.0, 20.0]] {
+            let (a, b) = (x(q[0]), x(q[1]));
+            assert!((bilinear(&field, n, n, q) - (0.3 + 2.0 * a - b + 0.5 * a * b)).abs() < 1e-12, "{q:?}");
+        }
+        assert!(bilinear(&field, n, n, [-0.1, 3.0]).is_nan() && bilinear(&field, n, n, [3.0, 20.5]).is_nan());
+        // the disc x² + y² < r² is below the level: from every point of the circle the side
+        // below is towards the centre
+        let (field, _) = sample(n, -1.0, 1.0, |a, b| a * a + b * b - r * r);
+        let lines = contour(&field, n, n, 0.0);
+        let c = (n - 1) as f64 / 2.0;
+        for p in &lines[0].points {
+            let out = [p[0] - c, p[1] - c];
+            let norm = out[0].hypot(out[1]);
+            let d = [0.3 * out[0] / norm, 0.3 * out[1] / norm];
+            assert_eq!(side_below(&field, n, n, 0.0, *p, d), Some(-1.0), "{p:?}");
+            assert_eq!(side_below(&field, n, n, 0.0, *p, [-d[0], -d[1]]), Some(1.0), "{p:?}");
+        }
+        // along the curve the field does not change sides
+        let p = lines[0].points[0];
+        let along = [-(p[1] - c) * 0.01, (p[0] - c) * 0.01];
+        assert_eq!(side_below(&field, n, n, 0.0, p, along), None);
     }
 
     #[test]

@@ -35,14 +35,30 @@ fn with_unit(v: f64, i: usize) -> String {
     }
 }
 
-/// The over-damping boundary of a raster: the level `margin = 0` of the reduced margin
-/// where the map has margins, else where the reduced `overdamped` changes (its level ½);
-/// with what the line is.
-pub(crate) fn boundary(r: &Raster) -> (Vec<Polyline>, String) {
-    if r.margin.iter().any(|v| !v.is_nan()) {
-        (contour::contour(&r.margin, r.nx, r.ny, 0.0), "margin = 0: over-damping boundary".to_owned())
+/// The over-damping boundary of a raster: the level set of the reduced margin at 0 where
+/// the map has margins, else where the reduced `overdamped` changes (its level ½).
+#[derive(Clone, Debug)]
+pub(crate) struct Boundary<'a> {
+    pub(crate) lines: Vec<Polyline>,
+    /// What the line is, for the legend.
+    pub(crate) label: String,
+    /// The field and the level it is traced at.
+    pub(crate) field: &'a [f64],
+    pub(crate) level: f64,
+}
+
+/// The [`Boundary`] of `r`.
+pub(crate) fn boundary(r: &Raster) -> Boundary<'_> {
+    let (field, level, what) = if r.margin.iter().any(|v| !v.is_nan()) {
+        (&r.margin[..], 0.0, "margin = 0")
     } else {
-        (contour::contour(&r.overdamped, r.nx, r.ny, 0.5), "over-damping boundary (overdamped changes)".to_owned())
+        (&r.overdamped[..], 0.5, "overdamped changes")
+    };
+    Boundary {
+        lines: contour::contour(field, r.nx, r.ny, level),
+        label: format!("{what}: over-damping boundary, ticks towards oscillation"),
+        field,
+        level,
     }
 }
 
@@ -69,13 +85,7 @@ fn overdamped_share(r: &Raster) -> Option<(usize, usize)> {
 
 /// The picture of `column` in raster `r` of a map of `platform`, with `boundary` (from
 /// [`boundary`]).
-pub(crate) fn figure<'a>(
-    r: &'a Raster,
-    boundary: &'a [Polyline],
-    boundary_label: String,
-    platform: &str,
-    column: Column,
-) -> Figure<'a> {
+pub(crate) fn figure<'a>(r: &'a Raster, boundary: &'a Boundary<'a>, platform: &str, column: Column) -> Figure<'a> {
     let sel = &r.selection;
     let (x, y) = (sel.x(), sel.y());
     let axes = sel.axes();
@@ -119,7 +129,9 @@ pub(crate) fn figure<'a>(
         y_label: format!("{} ({})", AXES[y], unit_text(y)),
         raster: r,
         kind: kind(column),
-        boundary,
-        boundary_label,
+        boundary: &boundary.lines,
+        boundary_label: boundary.label.clone(),
+        boundary_field: boundary.field,
+        boundary_level: boundary.level,
     }
 }

@@ -76,6 +76,10 @@ pub(crate) struct Figure<'a> {
     pub(crate) boundary: &'a [Polyline],
     /// What the boundary is (`margin = 0`).
     pub(crate) boundary_label: String,
+    /// The field the boundary is the level set of (the raster's margin or overdamped), and
+    /// the level: ticks on the boundary point to where the field is at or below it.
+    pub(crate) boundary_field: &'a [f64],
+    pub(crate) boundary_level: f64,
 }
 
 /// Register the embedded font once; every later call returns the first call's result.
@@ -218,6 +222,56 @@ fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     }
 }
 
+/// Ticks of length `len` pixels every `spacing` pixels along the boundary, each from the
+/// line towards the side where the boundary's field is at or below its level (the
+/// oscillating side); `to_px` maps index coordinates to pixels. A tick is left out where
+/// the field does not tell the sides apart.
+fn boundary_ticks(
+    fig: &Figure<'_>,
+    to_px: &dyn Fn([f64; 2]) -> (f64, f64),
+    spacing: f64,
+    len: f64,
+) -> Vec<((f64, f64), (f64, f64))> {
+    let r = fig.raster;
+    // pixels per index step along each axis (the map is axis-aligned and linear)
+    let o = to_px([0.0, 0.0]);
+    let (sx, sy) = (to_px([1.0, 0.0]).0 - o.0, to_px([0.0, 1.0]).1 - o.1);
+    if sx == 0.0 || sy == 0.0 {
+        return Vec::new();
+    }
+    // probe a third of a cell (at least 0.3 pixels) off the line
+    let probe = (sx.abs().min(sy.abs()) / 3.0).max(0.3);
+    let mut out = Vec::new();
+    for line in fig.boundary {
+        let mut pts = line.points.clone();
+        if line.closed {
+            pts.push(pts[0]);
+        }
+        let (mut walked, mut next) = (0.0, spacing / 2.0);
+        for w in pts.windows(2) {
+            let (a, b) = (to_px(w[0]), to_px(w[1]));
+            let seg = (b.0 - a.0).hypot(b.1 - a.1);
+            if seg == 0.0 {
+                continue;
+            }
+            let n = (-(b.1 - a.1) / seg, (b.0 - a.0) / seg);
+            while next <= walked + seg {
+                let t = (next - walked) / seg;
+                let q = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
+                let d = [n.0 * probe / sx, n.1 * probe / sy];
+                let below = super::contour::side_below(fig.boundary_field, r.nx, r.ny, fig.boundary_level, q, d);
+                if let Some(sign) = below {
+                    let p = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+                    out.push((p, (p.0 + sign * n.0 * len, p.1 + sign * n.1 * len)));
+                }
+                next += spacing;
+            }
+            walked += seg;
+        }
+    }
+    out
+}
+
 /// A legend entry's mark.
 enum Mark {
     Swatch(RGBColor),
@@ -251,10 +305,10 @@ fn draw<DB: DrawingBackend>(
         }
     }
     let line_h = px(18.0);
-    let (top, rest) = root.split_vertically(px(36.0) + line_h * lines.len().max(1) as i32);
+    let (top, rest) = root.split_vertically(px(36.0) + line_h * i32::try_from(lines.len().max(1)).unwrap_or(1));
     let centre = Pos::new(HPos::Center, VPos::Top);
     top.draw(&Text::new(fig.title.clone(), (w.cast_signed() / 2, px(8.0)), font(20.0).pos(centre)))?;
-    for (k, line) in lines.into_iter().enumerate() {
+    for (k, line) in (0..).zip(lines) {
         top.draw(&Text::new(line, (w.cast_signed() / 2, px(34.0) + line_h * k as i32), sub_font.pos(centre)))?;
     }
 
@@ -420,6 +474,18 @@ fn draw<DB: DrawingBackend>(
             fig.boundary.iter().map(|l| PathElement::new(path(l), color.stroke_width(px(width) as u32))),
         )?;
     }
+    // short ticks along it on the oscillating side, as on a map's depression contours
+    let to_px = |p: [f64; 2]| {
+        let (x, y) = chart.backend_coord(&(r.x_value(p[0]), r.y_value(p[1])));
+        (f64::from(x), f64::from(y))
+    };
+    let ticks = boundary_ticks(fig, &to_px, f64::from(px(16.0)), f64::from(px(6.0)));
+    let base = chart.plotting_area().get_base_pixel();
+    let pixels = chart.plotting_area().strip_coord_spec();
+    for (a, b) in ticks {
+        let at = |p: (f64, f64)| (p.0.round() as i32 - base.0, p.1.round() as i32 - base.1);
+        pixels.draw(&PathElement::new(vec![at(a), at(b)], BLACK.stroke_width(px(2.0) as u32)))?;
+    }
     // a frame around the map
     chart.plotting_area().draw(&Rectangle::new([(xa, ya), (xb, yb)], BLACK.stroke_width(1)))?;
 
@@ -443,6 +509,7 @@ fn draw<DB: DrawingBackend>(
                 .right_y_label_area_size(labels_w)
                 .build_cartesian_2d(0.0..1.0, scale.lo..scale.hi)?;
             bar.configure_mesh()
+                .set_tick_mark_size(LabelAreaPosition::Right, px(5.0))
                 .disable_mesh()
                 .disable_x_axis()
                 .y_labels(8)
@@ -509,6 +576,48 @@ mod tests {
         }
         assert_eq!(ramp(&POSITIVE, -1.0), POSITIVE[0]);
         assert_eq!(ramp(&POSITIVE, f64::NAN), POSITIVE[0]);
+    }
+
+    #[test]
+    fn boundary_ticks_point_to_the_oscillating_side() {
+        use stewart_vib::{Grid, Platform};
+
+        use crate::plot::{Selection, boundary};
+        // a disc of negative margin (oscillating) in an over-damped plane
+        let grid = Grid::parse("x=-1:1:41,y=-1:1:41", &Platform::default().home).unwrap();
+        let mut r = Raster::new(Selection::new(&grid, 0, 1, &[], None).unwrap());
+        for j in 0..41 {
+            for i in 0..41 {
+                let (x, y) = (r.x_value(i as f64), r.y_value(j as f64));
+                r.margin[i + 41 * j] = x * x + y * y - 0.36;
+            }
+        }
+        let b = boundary(&r);
+        let kind = Kind::Continuous { label: "margin (–)".into(), signed: true };
+        let fig = Figure {
+            title: String::new(),
+            subtitle: Vec::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            raster: &r,
+            kind,
+            boundary: &b.lines,
+            boundary_label: b.label.clone(),
+            boundary_field: b.field,
+            boundary_level: b.level,
+        };
+        // 10 pixels per cell, y downwards as on a screen
+        let to_px = |p: [f64; 2]| (100.0 + 10.0 * p[0], 600.0 - 10.0 * p[1]);
+        let ticks = boundary_ticks(&fig, &to_px, 16.0, 6.0);
+        let centre = to_px([20.0, 20.0]);
+        let radius = 0.6 / 0.05 * 10.0; // 0.6 m at 0.05 m per cell, 10 pixels per cell
+        let expected = std::f64::consts::TAU * radius / 16.0;
+        assert!((ticks.len() as f64 - expected).abs() <= 2.0, "{} ticks, {expected} expected", ticks.len());
+        let d = |p: (f64, f64)| (p.0 - centre.0).hypot(p.1 - centre.1);
+        for (a, z) in ticks {
+            assert!((d(a) - radius).abs() < 1.0, "tick at {a:?} off the circle");
+            assert!((d(a) - d(z) - 6.0).abs() < 0.1, "tick {a:?} → {z:?} not inwards");
+        }
     }
 
     #[test]
