@@ -309,7 +309,7 @@ fn draw<DB: DrawingBackend>(
     let centre = Pos::new(HPos::Center, VPos::Top);
     top.draw(&Text::new(fig.title.clone(), (w.cast_signed() / 2, px(8.0)), font(20.0).pos(centre)))?;
     for (k, line) in (0..).zip(lines) {
-        top.draw(&Text::new(line, (w.cast_signed() / 2, px(34.0) + line_h * k as i32), sub_font.pos(centre)))?;
+        top.draw(&Text::new(line, (w.cast_signed() / 2, px(34.0) + line_h * k), sub_font.pos(centre)))?;
     }
 
     let scale = match &fig.kind {
