@@ -37,6 +37,9 @@ impl Reduce {
     }
 }
 
+/// The most cells a raster holds (4000 × 4000; about half a gigabyte).
+pub(crate) const MAX_CELLS: u64 = 16_000_000;
+
 /// What a non-plotted axis does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Role {
@@ -96,10 +99,14 @@ impl Selection {
                     if several.is_empty() { "the grid has none".to_owned() } else { several.join(", ") }
                 )));
             }
-            if u32::try_from(a.count).is_err() {
-                return Err(input_error(format!("{flag} {}: {} values are too many to plot", AXES[i], a.count)));
-            }
             roles[i] = role;
+        }
+        let cells = u128::from(axes[x].count) * u128::from(axes[y].count);
+        if cells > u128::from(MAX_CELLS) {
+            return Err(input_error(format!(
+                "--x {} --y {}: {} × {} cells are more than a plot holds ({MAX_CELLS}, some 30 bytes each); plot a coarser grid or a part of it",
+                AXES[x], AXES[y], axes[x].count, axes[y].count
+            )));
         }
         let mut given = [false; 6];
         for &(i, v) in wheres {
@@ -299,8 +306,9 @@ impl Raster {
     pub(crate) fn add(&mut self, s: Sample) {
         let Some(c) = self.selection.cell(s.pose_id) else { return };
         let r = self.selection.reduce;
-        self.rows[c] += 1;
-        self.reachable[c] += u32::from(s.reachable);
+        // counts saturate (a cell of more than 4·10⁹ poses only needs to know it has some)
+        self.rows[c] = self.rows[c].saturating_add(1);
+        self.reachable[c] = self.reachable[c].saturating_add(u32::from(s.reachable));
         self.singular[c] |= s.singular == Some(true);
         self.value[c] = r.apply(self.value[c], s.value);
         self.margin[c] = r.apply(self.margin[c], s.margin);
@@ -404,6 +412,10 @@ mod tests {
         assert!(e.contains("--y z") && e.contains("single z value 0.6") && e.contains("x, y, roll, yaw"), "{e}");
         let e = err(Selection::new(&g, 1, 1, &[], Some(Reduce::Min)));
         assert!(e.contains("must differ"), "{e}");
+        let big = grid("x=0:1:4001,y=0:1:4000");
+        let e = err(Selection::new(&big, 0, 1, &[], None));
+        assert!(e.contains("4001 × 4000 cells") && e.contains("16000000"), "{e}");
+        assert!(Selection::new(&grid("x=0:1:4000,y=0:1:4000"), 0, 1, &[], None).is_ok());
     }
 
     #[test]
