@@ -14,7 +14,7 @@ use crate::cli::PlotArgs;
 use crate::input_error;
 use crate::maps::{MapBatch, Maps};
 use crate::output::TempOutput;
-use crate::plot::{self, Output, Raster, Sample, Selection};
+use crate::plot::{self, Accumulator, Output, Raster, Sample, Selection};
 
 /// The columns besides the plotted one that every picture reads: reachability (grey), the
 /// singular flag (crosses) and the two over-damping columns (the boundary).
@@ -80,15 +80,15 @@ pub(crate) fn read(maps: &Maps, selection: Selection, column: Column) -> Result<
     if !columns.contains(&column) {
         columns.push(column);
     }
-    let mut raster = Raster::new(selection);
+    let mut acc = Accumulator::new(selection);
     for batch in maps.batches(&columns) {
-        add_batch(&mut raster, &batch?, column)?;
+        add_batch(&mut acc, &batch?, column)?;
     }
-    Ok(raster)
+    Ok(acc.finish())
 }
 
 /// One batch of rows into the raster.
-fn add_batch(raster: &mut Raster, b: &MapBatch<'_>, column: Column) -> Result<()> {
+fn add_batch(acc: &mut Accumulator, b: &MapBatch<'_>, column: Column) -> Result<()> {
     let reachable = b.boolean(Column::REACHABLE)?;
     let singular = b.boolean(Column::SINGULAR)?;
     let margin = b.float64(Column::MARGIN)?;
@@ -110,7 +110,7 @@ fn add_batch(raster: &mut Raster, b: &MapBatch<'_>, column: Column) -> Result<()
         }
     };
     for (k, pose_id) in b.pose_ids().enumerate() {
-        raster.add(Sample {
+        acc.add(Sample {
             pose_id,
             reachable: reachable.is_valid(k) && reachable.value(k),
             singular: flag(singular, k),

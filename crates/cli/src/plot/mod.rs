@@ -12,7 +12,7 @@ use stewart_vib::{AXES, Column, ColumnType};
 
 pub(crate) use self::contour::Polyline;
 use self::raster::axis_unit;
-pub(crate) use self::raster::{Raster, Reduce, Role, Sample, Selection};
+pub(crate) use self::raster::{Accumulator, Raster, Reduce, Role, Sample, Selection};
 pub(crate) use self::render::{Figure, Kind, Output};
 
 /// Columns whose sign is the over-damping verdict (`> 0` over-damped): drawn in a

@@ -301,20 +301,6 @@ impl Raster {
         }
     }
 
-    /// Add one row (rows of other cells of a fixed axis are skipped).
-    #[inline]
-    pub(crate) fn add(&mut self, s: Sample) {
-        let Some(c) = self.selection.cell(s.pose_id) else { return };
-        let r = self.selection.reduce;
-        // counts saturate (a cell of more than 4·10⁹ poses only needs to know it has some)
-        self.rows[c] = self.rows[c].saturating_add(1);
-        self.reachable[c] = self.reachable[c].saturating_add(u32::from(s.reachable));
-        self.singular[c] |= s.singular == Some(true);
-        self.value[c] = r.apply(self.value[c], s.value);
-        self.margin[c] = r.apply(self.margin[c], s.margin);
-        self.overdamped[c] = r.apply(self.overdamped[c], s.overdamped);
-    }
-
     /// The grid value of node `i` of the picture's x axis (and of y).
     pub(crate) fn x_value(&self, i: f64) -> f64 {
         linear(&self.selection.axes[self.selection.x()], i)
@@ -323,6 +309,60 @@ impl Raster {
     /// The grid value at fractional index `j` of the picture's y axis.
     pub(crate) fn y_value(&self, j: f64) -> f64 {
         linear(&self.selection.axes[self.selection.y()], j)
+    }
+}
+
+/// One cell while the rows stream in: all its accumulators side by side, so that a row
+/// touches one cache line whatever the order of the cells.
+#[derive(Clone, Copy, Debug)]
+struct Acc {
+    value: f64,
+    margin: f64,
+    overdamped: f64,
+    rows: u32,
+    reachable: u32,
+    singular: bool,
+}
+
+/// A raster being filled: [`Accumulator::add`] each row, then [`Accumulator::finish`].
+#[derive(Clone, Debug)]
+pub(crate) struct Accumulator {
+    selection: Selection,
+    cells: Vec<Acc>,
+}
+
+impl Accumulator {
+    /// No rows yet.
+    pub(crate) fn new(selection: Selection) -> Accumulator {
+        let n = (selection.axes[selection.x()].count * selection.axes[selection.y()].count) as usize;
+        let empty =
+            Acc { value: f64::NAN, margin: f64::NAN, overdamped: f64::NAN, rows: 0, reachable: 0, singular: false };
+        Accumulator { selection, cells: vec![empty; n] }
+    }
+
+    /// Add one row (rows of other cells of a fixed axis are skipped).
+    #[inline]
+    pub(crate) fn add(&mut self, s: Sample) {
+        let Some(c) = self.selection.cell(s.pose_id) else { return };
+        let r = self.selection.reduce;
+        let a = &mut self.cells[c];
+        // counts saturate (a cell of more than 4·10⁹ poses only needs to know it has some)
+        a.rows = a.rows.saturating_add(1);
+        a.reachable = a.reachable.saturating_add(u32::from(s.reachable));
+        a.singular |= s.singular == Some(true);
+        a.value = r.apply(a.value, s.value);
+        a.margin = r.apply(a.margin, s.margin);
+        a.overdamped = r.apply(a.overdamped, s.overdamped);
+    }
+
+    /// The raster of the rows added.
+    pub(crate) fn finish(self) -> Raster {
+        let mut r = Raster::new(self.selection);
+        for (c, a) in self.cells.into_iter().enumerate() {
+            (r.rows[c], r.reachable[c], r.singular[c]) = (a.rows, a.reachable, a.singular);
+            (r.value[c], r.margin[c], r.overdamped[c]) = (a.value, a.margin, a.overdamped);
+        }
+        r
     }
 }
 
@@ -422,7 +462,7 @@ mod tests {
     fn cells_reduce_by_min_and_max_and_skip_nulls() {
         let g = grid("x=0:1:2,y=0:1:2,yaw=0:2:3");
         for (r, want) in [(Reduce::Min, [1.0, 4.0]), (Reduce::Max, [3.0, 4.0])] {
-            let mut raster = Raster::new(Selection::new(&g, 0, 1, &[], Some(r)).unwrap());
+            let mut acc = Accumulator::new(Selection::new(&g, 0, 1, &[], Some(r)).unwrap());
             let sample = |id, v: f64| Sample {
                 pose_id: id,
                 reachable: !v.is_nan(),
@@ -433,8 +473,9 @@ mod tests {
             };
             // cell 0: poses 0, 1, 2; cell 1 (x = 1): poses 6, 7, 8
             for (id, v) in [(0, 3.0), (1, 1.0), (2, f64::NAN), (6, f64::NAN), (7, 4.0), (8, f64::NAN)] {
-                raster.add(sample(id, v));
+                acc.add(sample(id, v));
             }
+            let raster = acc.finish();
             assert_eq!((raster.nx, raster.ny), (2, 2));
             assert_eq!(raster.value[0], want[0], "{r:?}");
             assert_eq!(raster.value[1], want[1], "{r:?}");
