@@ -63,7 +63,7 @@ pub(crate) fn run(args: &PlotArgs) -> Result<()> {
         return Err(input_error(format!("--value {}: nothing to plot: {why}", args.value.name())));
     }
     let boundary = plot::boundary(&raster);
-    let figure = plot::figure(&raster, &boundary, &maps.platform().name, args.value);
+    let figure = plot::figure(&raster, &boundary, maps.platform().name(), args.value);
     let bytes = plot::render::render(&figure, (args.size.0, args.size.1), format)?;
     write(&args.out, &bytes)?;
     if !args.quiet {

@@ -378,7 +378,7 @@ mod tests {
     use super::*;
 
     fn grid(spec: &str) -> Grid {
-        Grid::parse(spec, &Platform::default().home).unwrap()
+        Grid::parse(spec, Platform::default().home()).unwrap()
     }
 
     fn err(r: Result<Selection>) -> String {
@@ -395,19 +395,19 @@ mod tests {
         let a = g.axes();
         let index = |axis: &Axis, v: f64| (0..axis.count).find(|&i| axis.value(i) == v).unwrap();
         let mut hits = [0; 12];
-        for id in 0..g.len() {
-            let c = g.coordinates(id);
+        for id in 0..g.pose_count() {
+            let c = g.coordinates_deg(id);
             let want = index(&a[0], c[0]) + 4 * index(&a[1], c[1]);
             assert_eq!(s.cell(id), Some(want as usize), "pose {id} {c:?}");
             hits[want as usize] += 1;
         }
         assert!(hits.iter().all(|&h| h == 10));
         assert_eq!(s.poses_per_cell(), 10);
-        assert_eq!(s.cell(g.len()), None, "past the grid");
+        assert_eq!(s.cell(g.pose_count()), None, "past the grid");
         // y across and yaw up, z fixed at its second value: only those poses
         let s = Selection::new(&g, 1, 5, &[(2, 0.65)], Some(Reduce::Max)).unwrap();
-        for id in 0..g.len() {
-            let c = g.coordinates(id);
+        for id in 0..g.pose_count() {
+            let c = g.coordinates_deg(id);
             let want = (c[2] == 0.65).then(|| (index(&a[1], c[1]) + 3 * index(&a[5], c[5])) as usize);
             assert_eq!(s.cell(id), want, "pose {id} {c:?}");
         }

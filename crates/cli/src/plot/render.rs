@@ -584,7 +584,7 @@ mod tests {
 
         use crate::plot::{Selection, boundary};
         // a disc of negative margin (oscillating) in an over-damped plane
-        let grid = Grid::parse("x=-1:1:41,y=-1:1:41", &Platform::default().home).unwrap();
+        let grid = Grid::parse("x=-1:1:41,y=-1:1:41", Platform::default().home()).unwrap();
         let mut r = Raster::new(Selection::new(&grid, 0, 1, &[], None).unwrap());
         for j in 0..41 {
             for i in 0..41 {
