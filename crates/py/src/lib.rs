@@ -13,6 +13,7 @@ mod convert;
 mod model;
 mod platform;
 mod results;
+mod summary;
 mod table;
 
 use pyo3::prelude::*;
@@ -32,6 +33,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PyOverdamping>()?;
     m.add_class::<results::PyEigenstiffnesses>()?;
     m.add_class::<results::PyAnalysis>()?;
+    m.add_class::<summary::PySummary>()?;
     m.add_function(wrap_pyfunction!(results::eigenstiffnesses, m)?)?;
     m.add_function(wrap_pyfunction!(table::column_info, m)?)?;
     m.add_function(wrap_pyfunction!(results::_rebuild, m)?)?;

@@ -219,6 +219,8 @@ fn run_windows<'py>(
         Some(t) => Some(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)
+                // named, so that `top -H` (and a test) can tell the sweep's threads apart
+                .thread_name(|i| format!("stewart-vib-{i}"))
                 .build()
                 .map_err(|e| invalid("threads", t, format!("could not start the thread pool: {e}")))?,
         ),

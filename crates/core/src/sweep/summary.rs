@@ -21,6 +21,13 @@ pub struct Extreme {
     pub coordinates_deg: [f64; 6],
 }
 
+impl Extreme {
+    /// A pose named by `value` (e.g. a summary read back from its parts).
+    pub fn new(value: f64, pose_id: u64, coordinates_deg: [f64; 6]) -> Self {
+        Extreme { value, pose_id, coordinates_deg }
+    }
+}
+
 /// Running totals over the rows of a sweep.
 #[derive(Clone, Debug, Default, PartialEq)]
 #[non_exhaustive]

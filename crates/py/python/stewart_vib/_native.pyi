@@ -139,6 +139,45 @@ class Overdamping:
         """``2/μ_min``, s; None at a singular pose."""
 
 @final
+class Summary:
+    """The sweep's summary: counts, the pose of smallest margin, the pose that needs the most
+    damping and the leg damping that over-damps every reachable pose (``Result.summary()``)."""
+    @staticmethod
+    def _from_columns(
+        platform: Platform,
+        pose_id: npt.NDArray[np.uint64],
+        coordinates: FloatArray,
+        reachable: npt.NDArray[np.bool_],
+        singular: npt.NDArray[np.bool_],
+        overdamped: npt.NDArray[np.bool_],
+        margin: FloatArray,
+        xi_req_s: FloatArray,
+    ) -> Summary: ...
+    @staticmethod
+    def _from_state(state: Any) -> Summary: ...
+    def merge(self, later: Summary) -> Summary:
+        """This summary's rows followed by ``later``'s (the next shards, in pose-id order)."""
+    @property
+    def poses(self) -> int: ...
+    @property
+    def reachable(self) -> int: ...
+    @property
+    def overdamped(self) -> int: ...
+    @property
+    def singular(self) -> int: ...
+    @property
+    def xi_req_s(self) -> float | None:
+        """The largest ``ξ = δ/k`` required over the reachable non-singular poses, s."""
+    @property
+    def min_margin(self) -> float | None: ...
+    @property
+    def leg_damping_n_s_per_m(self) -> FloatArray | None:
+        """``δ = ξ·k`` per leg for the largest ``ξ`` required, shape (6,)."""
+    def to_dict(self) -> dict[str, Any]:
+        """As ``stewart-sweep summary --json`` (without ``grid``, ``frame``, ``platform``, ``files``)."""
+    def __eq__(self, other: object, /) -> bool: ...
+
+@final
 class Eigenstiffnesses:
     @property
     def values(self) -> ComplexArray:

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as _np
 
-from ._native import StewartError, _column_units, _grid_axes, column_info
+from ._native import StewartError, Summary, _column_units, _grid_axes, column_info
 
 if TYPE_CHECKING:
     import pandas
@@ -24,6 +24,23 @@ def _need(module: str, extra: str) -> Any:
         return importlib.import_module(module)
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError(f"this needs {module}: pip install {module} (or stewart-vib[{extra}])") from e
+
+
+# the columns `Result.summary` reads, in this order
+_SUMMARY_COLUMNS = (
+    "pose_id",
+    "x_m",
+    "y_m",
+    "z_m",
+    "roll_deg",
+    "pitch_deg",
+    "yaw_deg",
+    "reachable",
+    "singular",
+    "overdamped",
+    "margin",
+    "xi_req_s",
+)
 
 
 class Result(dict):  # type: ignore[type-arg]
@@ -128,6 +145,35 @@ class Result(dict):  # type: ignore[type-arg]
     def to_arrow(self) -> pyarrow.Table:
         """A ``pyarrow.Table`` with real nulls, the CLI's schema and its metadata."""
         return to_arrow(self, self.metadata)
+
+    def summary(self) -> Summary:
+        """The sweep's :class:`Summary` of these rows (what ``stewart-sweep`` prints after a
+        sweep, and ``stewart-sweep summary`` of its files): needs the columns ``pose_id``,
+        ``x_m … yaw_deg``, ``reachable``, ``singular``, ``overdamped``, ``margin`` and
+        ``xi_req_s`` (all in the default columns), rows in pose-id order."""
+        missing = [c for c in _SUMMARY_COLUMNS if c not in self]
+        if missing:
+            raise StewartError(
+                f"summary: needs the columns {', '.join(missing)} (got columns {', '.join(self)}); "
+                "sweep with columns that include them, e.g. the default"
+            )
+
+        def filled(name: str, fill: float, dtype: Any) -> Any:
+            return _np.ascontiguousarray(_np.ma.filled(self[name], fill), dtype=dtype)
+
+        coords = _np.ascontiguousarray(
+            _np.column_stack([_np.asarray(self[c], dtype=_np.float64) for c in _SUMMARY_COLUMNS[1:7]])
+        ).reshape(-1, 6)
+        return Summary._from_columns(
+            self.platform,
+            filled("pose_id", 0, _np.uint64),
+            coords,
+            filled("reachable", False, bool),
+            filled("singular", False, bool),
+            filled("overdamped", False, bool),
+            filled("margin", _np.nan, _np.float64),
+            filled("xi_req_s", _np.nan, _np.float64),
+        )
 
     def to_pandas(self, dtype_backend: Literal["numpy_nullable", "pyarrow"] = "numpy_nullable") -> pandas.DataFrame:
         """A ``pandas.DataFrame`` whose nullable columns are pandas' nullable dtypes:
