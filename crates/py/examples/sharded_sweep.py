@@ -1,8 +1,9 @@
 """A workspace map in shards, one process per shard, concatenated with polars.
 
-The same pattern fits Dask (`client.map(run_shard, range(1, n + 1))`) or Ray: a `Platform`
-pickles, each task sweeps its contiguous block of pose ids (`shard="K/N"`, as the CLI's
-`--shard`), and the shards of one grid concatenate to the whole sweep in pose-id order.
+For Dask, `stewart_vib.dask.sweep_to_parquet` does this and writes the files; the same
+pattern fits Ray: a `Platform` pickles, each task sweeps its contiguous block of pose ids
+(`shard="K/N"`, as the CLI's `--shard`), and the shards of one grid concatenate to the whole
+sweep in pose-id order.
 
     python crates/py/examples/sharded_sweep.py
 """
