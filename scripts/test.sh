@@ -36,6 +36,7 @@ export RUSTC_WORKSPACE_WRAPPER="$root/scripts/clippy-rustc"
 # no lock of the other builds), filling the core the other builds leave idle (a crate's
 # front end runs on one) and the steps that wait on the network or run on one core; its test
 # runs last.
+mkdir -p "$root/target" # a fresh clone has none yet
 x86_v4_log="$root/target/x86-v4-build.log"
 x86_v4_pid=
 trap '[ -n "$x86_v4_pid" ] && kill "$x86_v4_pid" 2>/dev/null; true' EXIT
