@@ -39,6 +39,7 @@
 pub extern crate nalgebra;
 
 mod analysis;
+mod certify;
 mod error;
 mod fast;
 mod frame;
@@ -58,6 +59,7 @@ pub use analysis::overdamping::{
     xi_req,
 };
 pub use analysis::{Analysis, Matrices, SINGULAR_CONDITION, condition_number};
+pub use certify::{Certificate, CertifyOptions, CertifyVerdict, PoseBox};
 pub use error::{Error, Result};
 pub use frame::{Frame, FrameChoice};
 pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
