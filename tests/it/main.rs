@@ -2,6 +2,7 @@
 //! quantity computed another way.
 
 mod api;
+mod certify;
 mod common;
 mod docs;
 mod errors;

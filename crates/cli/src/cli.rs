@@ -1,5 +1,5 @@
 //! The command line (clap derive). The sweep is the default action; `summary`, `inspect`,
-//! `init` and `plot` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
+//! `init`, `plot` and `certify` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
 //! set); the grid spec stays a string because its unnamed axes come from the platform's
 //! home pose, which is only known once `--platform` has been read.
 
@@ -21,7 +21,8 @@ pub(crate) const DEFAULT_MAX_POSES: u64 = 100_000_000;
 /// The default action is the sweep: every pose of `--grid` is analysed in parallel and
 /// written as one row to `--out` (Parquet or CSV). `summary` prints the sweep's summary
 /// of map files (e.g. the shards of a Slurm job array), `inspect` prints one pose in full,
-/// `init` writes an annotated platform file, `plot` draws a map as a heat map.
+/// `init` writes an annotated platform file, `plot` draws a map as a heat map, `certify`
+/// bounds the required damping over a continuous box of poses.
 #[derive(Debug, Parser)]
 #[command(name = "stewart-sweep", version, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct Cli {
@@ -48,6 +49,11 @@ pub(crate) enum Command {
     /// Draw one column of a map as a heat map over two grid axes (PNG or SVG), with the
     /// over-damping boundary, unreachable and singular poses marked.
     Plot(PlotArgs),
+    /// Certify over-damping over a continuous box of poses: a sound lower bound and an
+    /// attained value of the least harmonic frequency over every reachable pose of the box,
+    /// hence the required xi = delta/k bracketed, and the verdict on the platform's xi
+    /// (branch and bound; not only at grid points).
+    Certify(CertifyArgs),
 }
 
 /// Which platform, and the frame of the matrices.
@@ -161,6 +167,43 @@ pub(crate) struct InitArgs {
     /// Write to this file instead of stdout.
     #[arg(long, short, value_name = "PATH")]
     pub(crate) out: Option<PathBuf>,
+}
+
+/// The default `--tol` of `certify`.
+pub(crate) const DEFAULT_TOL: f64 = 1e-3;
+
+/// The default `--max-evals` of `certify`.
+pub(crate) const DEFAULT_MAX_EVALS: u64 = 5_000_000;
+
+/// `certify`.
+#[derive(Debug, Args)]
+pub(crate) struct CertifyArgs {
+    /// Platform file (TOML, or JSON by extension); the embedded default platform when
+    /// omitted.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) platform: Option<PathBuf>,
+    /// The box: comma list of AXIS=LO:HI or AXIS=VALUE, axes x, y, z (m) and roll, pitch,
+    /// yaw (deg); unnamed axes stay at the home pose. E.g. "x=-0.1:0.1,y=-0.1:0.1,yaw=-10:10".
+    #[arg(long = "box", value_name = "SPEC", required = true, allow_hyphen_values = true)]
+    pub(crate) pose_box: String,
+    /// Stop when (mu_hi - mu_lo)/mu_hi <= REL.
+    #[arg(long, value_name = "REL", default_value_t = DEFAULT_TOL, value_parser = parse_tol, allow_hyphen_values = true)]
+    pub(crate) tol: f64,
+    /// Stop after this many box bounds with the bracket reached so far.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_EVALS, value_parser = clap::value_parser!(u64).range(1..))]
+    pub(crate) max_evals: u64,
+    /// Print one JSON object instead of the report.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+fn parse_tol(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} must be a relative tolerance in (0, 1), e.g. 1e-3"))
+    }
 }
 
 /// The default `--size` of a plot.

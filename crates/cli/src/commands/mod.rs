@@ -1,6 +1,7 @@
-//! The commands: the sweep (the default action), `summary`, `inspect`, `init` and `plot`,
-//! each from its parsed arguments to its output.
+//! The commands: the sweep (the default action), `summary`, `inspect`, `init`, `plot` and
+//! `certify`, each from its parsed arguments to its output.
 
+pub(crate) mod certify;
 pub(crate) mod init;
 pub(crate) mod inspect;
 mod metadata;

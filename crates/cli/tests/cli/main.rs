@@ -3,6 +3,7 @@
 //! core library, summaries of shards, a real Slurm job array's maps, plots of maps, init
 //! and the example platform files, interruptions and closed pipes.
 
+mod certify;
 mod common;
 mod docs;
 mod errors;

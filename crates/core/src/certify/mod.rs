@@ -50,7 +50,14 @@ impl PoseBox {
         let mut hi = h;
         let mut named = [false; 6];
         let trimmed = spec.trim();
-        if !trimmed.is_empty() {
+        if trimmed.is_empty() {
+            return Err(Error::invalid(
+                "box",
+                format!("{spec:?}"),
+                "is empty; name at least one axis, e.g. x=-0.1:0.1,yaw=-10:10 (unnamed axes stay at home)",
+            ));
+        }
+        {
             for part in trimmed.split(',') {
                 let part = part.trim();
                 let (name, val) = part.split_once('=').ok_or_else(|| {
@@ -245,6 +252,44 @@ impl Certificate {
     /// pose of the box; `None` when singular.
     pub fn damping_sufficient(&self, platform: &Platform) -> Option<[f64; 6]> {
         self.xi_req_upper_s.is_finite().then(|| platform.legs().stiffness().map(|k| self.xi_req_upper_s * k))
+    }
+
+    /// The certificate as one JSON object (what `stewart-sweep certify --json` prints and
+    /// Python's `Platform.certify` returns): `mu_lower_rad_s`, `mu_upper_rad_s`,
+    /// `xi_req_lower_s`, `xi_req_upper_s` (`null` when infinite), `worst_pose` (`x_m …
+    /// yaw_deg`), `worst_pose_spec` (`--pose` syntax), `verdict` (`overdamped`,
+    /// `not_overdamped`, `undecided`, `singular`), `damping_sufficient_n_s_m`, `cells`,
+    /// `evaluations`, and the rest of the fields.
+    pub fn to_json(&self, platform: &Platform) -> serde_json::Value {
+        let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+        let w = &self.worst_pose_deg;
+        let tau = std::f64::consts::TAU;
+        serde_json::json!({
+            "platform": platform.name(),
+            "box": self.pose_box.to_string(),
+            "tol": self.tol,
+            "mu_lower_rad_s": self.mu_lower_rad_s,
+            "mu_upper_rad_s": self.mu_upper_rad_s,
+            "f_min_lower_hz": self.mu_lower_rad_s / tau,
+            "f_min_upper_hz": self.mu_upper_rad_s / tau,
+            "xi_req_lower_s": finite(self.xi_req_lower_s),
+            "xi_req_upper_s": finite(self.xi_req_upper_s),
+            "worst_pose": {
+                "x_m": w[0], "y_m": w[1], "z_m": w[2], "roll_deg": w[3], "pitch_deg": w[4], "yaw_deg": w[5],
+            },
+            "worst_pose_spec": crate::sweep::fmt_pose(w),
+            "xi_s": self.xi_s,
+            "verdict": self.verdict.name(),
+            "damping_sufficient_n_s_m": self.damping_sufficient(platform).map(|d| d.to_vec()),
+            "converged": self.converged,
+            "gap": self.gap(),
+            "cells": self.cells,
+            "cells_certified": self.cells_certified,
+            "cells_unreachable": self.cells_unreachable,
+            "cells_open": self.cells_open,
+            "evaluations": self.evaluations,
+            "pose_evaluations": self.pose_evaluations,
+        })
     }
 
     /// The relative gap `(μ_hi − μ_lo)/μ_hi`.

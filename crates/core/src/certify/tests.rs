@@ -240,6 +240,8 @@ fn pose_box_parse_and_errors() {
         ("x=0:NaN", "finite"),
         ("x=0:1,x=1:2", "twice"),
         ("yaw=0:400", "360"),
+        ("", "empty"),
+        ("  ", "empty"),
     ] {
         let e = PoseBox::parse(spec, &home).unwrap_err().to_string();
         assert!(e.contains(needle), "{spec}: {e}");
