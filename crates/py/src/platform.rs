@@ -402,6 +402,25 @@ impl PyPlatform {
         Ok(table::metadata(&self.inner, &grid, shard, frame, columns)?.into_iter().collect())
     }
 
+    /// The workspace certificate over a box of poses (the CLI's box syntax, e.g.
+    /// `"x=-0.1:0.1,y=-0.1:0.1,yaw=-10:10"`, m and degrees; unnamed axes stay at home): a
+    /// sound lower bound `mu_lower_rad_s` and an attained value `mu_upper_rad_s` (at
+    /// `worst_pose`) of the least `μ_min` over every reachable pose of the box, the bracket
+    /// `xi_req_lower_s ≤ ξ_req ≤ xi_req_upper_s` (`None` when infinite), the `verdict`
+    /// (`"overdamped"`, `"not_overdamped"`, `"undecided"`, `"singular"`), the damping
+    /// `damping_sufficient_n_s_m` proved to over-damp the box, `cells` and `evaluations`:
+    /// the fields of `stewart-sweep certify --json`, as a dict. Runs with the interpreter
+    /// released. Stops when `(μ_hi − μ_lo)/μ_hi ≤ tol` or after `max_evals` box bounds.
+    #[pyo3(signature = (r#box, *, tol = 1e-3, max_evals = 5_000_000))]
+    fn certify<'py>(&self, py: Python<'py>, r#box: &str, tol: f64, max_evals: u64) -> PyResult<Bound<'py, PyAny>> {
+        let pose_box = stewart_vib::PoseBox::parse(r#box, self.inner.home()).or_raise()?;
+        let options = stewart_vib::CertifyOptions::new(tol, max_evals).or_raise()?;
+        let platform = &self.inner;
+        let cert = py.detach(|| platform.certify(&pose_box, &options)).or_raise()?;
+        let text = cert.to_json(platform).to_string();
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
     fn __repr__(&self) -> String {
         format!("Platform(name={:?})", self.inner.name())
     }

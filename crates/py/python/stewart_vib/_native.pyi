@@ -247,6 +247,12 @@ class Platform:
         self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True
     ) -> Overdamping: ...
     def analyze(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> Analysis: ...
+    def certify(self, box: str, *, tol: float = 1e-3, max_evals: int = 5000000) -> dict[str, Any]:
+        """The workspace certificate over a box of poses (``"x=-0.1:0.1,yaw=-10:10"``, m and deg):
+        ``mu_lower_rad_s`` (sound lower bound of the least ``μ_min`` over the reachable poses),
+        ``mu_upper_rad_s`` (attained at ``worst_pose``), ``xi_req_lower_s``/``xi_req_upper_s``
+        (``None`` when infinite), ``verdict``, ``cells``, ``evaluations``, …: the fields of
+        ``stewart-sweep certify --json``."""
     def evaluate(
         self,
         poses: object,
