@@ -118,7 +118,7 @@ fn check_sound(p: &Platform, spec: &str, tol: f64, samples: usize, grid: usize, 
     let mut r: StdRng = rng(2024);
     let named: Vec<usize> = (0..6).filter(|&j| b.lo_deg()[j] < b.hi_deg()[j]).collect();
     let mut pts: Vec<([f64; 6], f64)> = Vec::new();
-    let mut visit = |u: [f64; 6], pts: &mut Vec<([f64; 6], f64)>| {
+    let visit = |u: [f64; 6], pts: &mut Vec<([f64; 6], f64)>| {
         let q = at(&b, &u);
         let (mu, ok) = reference(p, &q);
         if ok {

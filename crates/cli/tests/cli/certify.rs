@@ -154,3 +154,17 @@ fn bad_input_is_a_usage_error() {
     let a = bin().arg("certify").assert().code(2);
     assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--box"));
 }
+
+#[test]
+fn readme_lists_every_field_of_the_json() {
+    let j = json(&["--box", "x=-0.01:0.01"]);
+    let r = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let section = &r[r.find("## Certify over-damping over a box of poses").unwrap()..];
+    let section = &section[..section[3..].find("\n## ").unwrap()];
+    for k in j.as_object().unwrap().keys() {
+        assert!(section.contains(&format!("`{k}`")), "--json field {k} not in the README's certify section");
+    }
+    for k in j["worst_pose"].as_object().unwrap().keys() {
+        assert!(section.contains(&format!("`{k}`")), "worst_pose field {k} not in the README");
+    }
+}
