@@ -25,7 +25,8 @@
 //!
 //! The crate's folders say what the code is: `platform` (the model's inputs, validated),
 //! `analysis` (the reference model, per pose), `sweep` (what a map is: grid, columns,
-//! evaluator, metadata, summary), `fast` (the SIMD kernel behind the evaluator, private).
+//! evaluator, metadata, summary), `fast` (the SIMD kernel behind the evaluator, private),
+//! `certify` (the workspace certificate over a box of poses, [`Platform::certify`]).
 //!
 //! ```
 //! use stewart_vib::{FrameChoice, Platform};

@@ -79,7 +79,12 @@ impl<'a> Space<'a> {
         q
     }
 
-    pub(crate) fn eval_q(&mut self, q: [f64; 6]) -> Point {
+    /// Evaluate at coordinates `q` (m, deg), clamped into the box (a cell centre converted
+    /// back from radians may be an ulp outside a pinned axis).
+    pub(crate) fn eval_q(&mut self, mut q: [f64; 6]) -> Point {
+        for j in 0..6 {
+            q[j] = q[j].clamp(self.lo[j], self.hi[j]);
+        }
         self.evaluations += 1;
         Point { q, value: self.model.mu_at_deg(&q) }
     }
