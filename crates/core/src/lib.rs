@@ -25,7 +25,8 @@
 //!
 //! The crate's folders say what the code is: `platform` (the model's inputs, validated),
 //! `analysis` (the reference model, per pose), `sweep` (what a map is: grid, columns,
-//! evaluator, metadata, summary), `fast` (the SIMD kernel behind the evaluator, private).
+//! evaluator, metadata, summary), `fast` (the SIMD kernel behind the evaluator, private),
+//! `certify` (the workspace certificate over a box of poses, [`Platform::certify`]).
 //!
 //! ```
 //! use stewart_vib::{FrameChoice, Platform};
@@ -39,6 +40,7 @@
 pub extern crate nalgebra;
 
 mod analysis;
+mod certify;
 mod error;
 mod fast;
 mod frame;
@@ -58,6 +60,7 @@ pub use analysis::overdamping::{
     xi_req,
 };
 pub use analysis::{Analysis, Matrices, SINGULAR_CONDITION, condition_number};
+pub use certify::{Certificate, CertifyOptions, CertifyVerdict, PoseBox};
 pub use error::{Error, Result};
 pub use frame::{Frame, FrameChoice};
 pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
