@@ -195,6 +195,10 @@ pub(crate) struct CertifyArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Also write the search's final cells (they tile the box) as Parquet: each cell's
+    /// corners, what was proved about it and its lower bound of mu_min.
+    #[arg(long, value_name = "FILE.parquet")]
+    pub(crate) out: Option<PathBuf>,
 }
 
 fn parse_tol(s: &str) -> Result<f64, String> {

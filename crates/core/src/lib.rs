@@ -60,7 +60,7 @@ pub use analysis::overdamping::{
     xi_req,
 };
 pub use analysis::{Analysis, Matrices, SINGULAR_CONDITION, condition_number};
-pub use certify::{Certificate, CertifyOptions, CertifyVerdict, PoseBox};
+pub use certify::{CellRecord, CellStatus, Certificate, CertifyOptions, CertifyVerdict, PoseBox};
 pub use error::{Error, Result};
 pub use frame::{Frame, FrameChoice};
 pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};

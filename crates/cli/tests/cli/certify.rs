@@ -168,3 +168,88 @@ fn readme_lists_every_field_of_the_json() {
         assert!(section.contains(&format!("`{k}`")), "worst_pose field {k} not in the README");
     }
 }
+
+/// `--out`: the final cells tile the box, their counts are the certificate's, every sampled
+/// pose lies in exactly one of them and respects what was proved there (the reference
+/// model's `μ_min` above a certified cell's bound, no reachable pose in an unreachable cell),
+/// and the least bound is the certificate's `μ_lo`.
+#[test]
+fn out_writes_cells_that_tile_the_box_and_bound_mu_min() {
+    use arrow_array::{Array, Float64Array, StringArray};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use stewart_vib::{FrameChoice, Pose, harmonic_modes};
+
+    // crosses the stroke limit (short legs below z ≈ 0.5 m): cells of every kind
+    let spec = "x=-0.2:0.2,z=0.4:0.6,pitch=-15:15";
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cells.parquet");
+    let j = json(&["--box", spec, "--out", out.to_str().unwrap()]);
+    let reader = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&out).unwrap()).unwrap();
+    let footer: Json = {
+        let kv = reader.metadata().file_metadata().key_value_metadata().unwrap();
+        let v = kv.iter().find(|k| k.key == "stewart_vib.certificate").unwrap().value.clone().unwrap();
+        serde_json::from_str(&v).unwrap()
+    };
+    assert_eq!(footer, j);
+    let batches: Vec<_> = reader.build().unwrap().map(Result::unwrap).collect();
+    assert_eq!(batches.len(), 1);
+    let b = &batches[0];
+    let f = |name: &str| b.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().clone();
+    let status = b.column_by_name("status").unwrap().as_any().downcast_ref::<StringArray>().unwrap().clone();
+    let bound = f("mu_lower_rad_s");
+    let axes = ["x", "y", "z", "roll", "pitch", "yaw"];
+    let unit = |j: usize| if j < 3 { "m" } else { "deg" };
+    let lo: Vec<Float64Array> = (0..6).map(|k| f(&format!("{}_lo_{}", axes[k], unit(k)))).collect();
+    let hi: Vec<Float64Array> = (0..6).map(|k| f(&format!("{}_hi_{}", axes[k], unit(k)))).collect();
+    let n = b.num_rows();
+    assert_eq!(n as u64, j["cells"].as_u64().unwrap());
+    let count = |s: &str| (0..n).filter(|&i| status.value(i) == s).count() as u64;
+    assert_eq!(count("certified"), j["cells_certified"].as_u64().unwrap());
+    assert_eq!(count("unreachable"), j["cells_unreachable"].as_u64().unwrap());
+    assert_eq!(count("open"), j["cells_open"].as_u64().unwrap());
+    assert!(count("certified") > 0 && count("unreachable") > 0, "{j}");
+    // the tiling: the volumes add up to the box's (the free axes x, z, pitch)
+    let (blo, bhi) = ([-0.2, 0.0, 0.4, 0.0, -15.0, 0.0], [0.2, 0.0, 0.6, 0.0, 15.0, 0.0]);
+    let free = [0, 2, 4];
+    let volume: f64 = (0..n).map(|i| free.iter().map(|&k| hi[k].value(i) - lo[k].value(i)).product::<f64>()).sum();
+    let box_volume: f64 = free.iter().map(|&k| bhi[k] - blo[k]).product();
+    assert!((volume - box_volume).abs() <= 1e-9 * box_volume, "{volume} vs {box_volume}");
+    // the least bound is mu_lo
+    let least = (0..n).filter(|&i| bound.is_valid(i)).map(|i| bound.value(i)).fold(f64::INFINITY, f64::min);
+    let (mu_lo, mu_hi) = (j["mu_lower_rad_s"].as_f64().unwrap(), j["mu_upper_rad_s"].as_f64().unwrap());
+    assert_eq!(least.min(mu_hi), mu_lo);
+    for i in 0..n {
+        assert_eq!(bound.is_valid(i), status.value(i) != "unreachable", "cell {i}");
+    }
+    // sampled poses: in exactly one cell, and as proved there
+    let p = Platform::default();
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut in_certified, mut in_unreachable) = (0, 0);
+    for _ in 0..400 {
+        let c: [f64; 6] = std::array::from_fn(|k| blo[k] + (bhi[k] - blo[k]) * uniform());
+        let inside: Vec<usize> =
+            (0..n).filter(|&i| free.iter().all(|&k| lo[k].value(i) <= c[k] && c[k] <= hi[k].value(i))).collect();
+        assert_eq!(inside.len(), 1, "pose {c:?} in cells {inside:?}");
+        let i = inside[0];
+        let m = p.matrices(&Pose::from_array_deg(&c), FrameChoice::Com).unwrap();
+        let (mu, reachable) = (harmonic_modes(&m.stiffness, &m.inertia).unwrap().mu_min(), m.legs.reachable());
+        match status.value(i) {
+            "certified" => {
+                in_certified += 1;
+                assert!(!reachable || mu >= bound.value(i), "pose {c:?}: mu_min {mu} below its cell's bound");
+            }
+            "unreachable" => {
+                in_unreachable += 1;
+                assert!(!reachable, "pose {c:?} reachable in an unreachable cell");
+            }
+            _ => assert!(!reachable || mu >= bound.value(i), "pose {c:?}: mu_min {mu} below its open cell's bound"),
+        }
+    }
+    assert!(in_certified > 0 && in_unreachable > 0);
+}

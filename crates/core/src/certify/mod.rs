@@ -156,11 +156,13 @@ pub struct CertifyOptions {
     pub tol: f64,
     /// Stop after this many box bounds (≥ 1), with the bracket reached so far.
     pub max_evals: u64,
+    /// Keep the final cells of the search ([`Certificate::cell_records`]).
+    pub cells: bool,
 }
 
 impl Default for CertifyOptions {
     fn default() -> Self {
-        CertifyOptions { tol: 1e-3, max_evals: 5_000_000 }
+        CertifyOptions { tol: 1e-3, max_evals: 5_000_000, cells: false }
     }
 }
 
@@ -173,8 +175,53 @@ impl CertifyOptions {
         if max_evals == 0 {
             return Err(Error::invalid("max_evals", max_evals, "must be >= 1"));
         }
-        Ok(CertifyOptions { tol, max_evals })
+        Ok(CertifyOptions { tol, max_evals, cells: false })
     }
+
+    /// The same options, keeping the final cells of the search or not.
+    pub fn with_cells(mut self, cells: bool) -> Self {
+        self.cells = cells;
+        self
+    }
+}
+
+/// What the search proved about one of its final cells.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CellStatus {
+    /// `μ_min ≥` the cell's bound at every reachable pose of it, proved.
+    Certified,
+    /// Every pose of the cell has a leg outside its stroke, proved.
+    Unreachable,
+    /// Left when the search stopped (tolerance reached, `max_evals`, or a singular pose).
+    Open,
+}
+
+impl CellStatus {
+    /// `certified`, `unreachable` or `open`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            CellStatus::Certified => "certified",
+            CellStatus::Unreachable => "unreachable",
+            CellStatus::Open => "open",
+        }
+    }
+}
+
+/// One final cell of the search: the cells tile the box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct CellRecord {
+    /// The cell's lower corner (m, deg).
+    pub lo_deg: [f64; 6],
+    /// Its upper corner (m, deg).
+    pub hi_deg: [f64; 6],
+    /// What was proved about it.
+    pub status: CellStatus,
+    /// A sound lower bound of `μ_min` over its reachable poses (rad/s): the level its test
+    /// proved (certified), the best level its test proves (open); `None` for an unreachable
+    /// cell and for the open cells of a search stopped at a singular pose.
+    pub mu_lower_rad_s: Option<f64>,
 }
 
 /// The verdict of a certificate on the platform's own `ξ`.
@@ -245,6 +292,9 @@ pub struct Certificate {
     pub evaluations: u64,
     /// Poses evaluated by the search for the attained value.
     pub pose_evaluations: u64,
+    /// The final cells of the search, which tile the box, when asked for
+    /// ([`CertifyOptions::with_cells`]); empty otherwise.
+    pub cell_records: Vec<CellRecord>,
 }
 
 impl Certificate {
@@ -384,7 +434,7 @@ impl Platform {
     /// assert_eq!(c.verdict, CertifyVerdict::Overdamped);
     /// ```
     pub fn certify(&self, pose_box: &PoseBox, options: &CertifyOptions) -> Result<Certificate> {
-        let options = CertifyOptions::new(options.tol, options.max_evals)?;
+        let options = CertifyOptions::new(options.tol, options.max_evals)?.with_cells(options.cells);
         let Some(xi) = self.legs().proportional_xi() else {
             let ratios: Vec<String> =
                 (0..6).map(|i| format!("{:e}", self.legs().damping()[i] / self.legs().stiffness()[i])).collect();
@@ -416,6 +466,7 @@ impl Platform {
             cells_unreachable: 0,
             evaluations: 0,
             since_polish: None,
+            records: options.cells.then(Vec::new),
         };
         if up.singular.is_none() {
             branch_and_bound(&model, &mut up, &mut state, &options);
@@ -424,6 +475,10 @@ impl Platform {
         let pose_evaluations = up.space.evaluations;
         if let Some(s) = up.singular {
             let mu = self.reference_mu(&s.q).map_or(s.value.mu_min, |(m, _)| m);
+            for cell in std::mem::take(&mut state.stack) {
+                state.record(&cell, CellStatus::Open, None);
+                state.stack.push(cell);
+            }
             return Ok(Certificate {
                 pose_box: pose_box.clone(),
                 mu_lower_rad_s: 0.0,
@@ -441,6 +496,7 @@ impl Platform {
                 cells_open: state.stack.len() as u64,
                 evaluations: state.evaluations,
                 pose_evaluations,
+                cell_records: state.records.unwrap_or_default(),
             });
         }
         let Some(best) = up.best else {
@@ -473,7 +529,13 @@ impl Platform {
                 )));
             }
         };
-        let open_min = state.stack.iter().map(|c| cell_value_bound(&model, c, mu_hi)).fold(f64::INFINITY, f64::min);
+        let mut open_min = f64::INFINITY;
+        for cell in std::mem::take(&mut state.stack) {
+            let bound = cell_value_bound(&model, &cell, mu_hi);
+            open_min = open_min.min(bound);
+            state.record(&cell, CellStatus::Open, bound.is_finite().then_some(bound));
+            state.stack.push(cell);
+        }
         let mu_lo = state.certified_min.min(open_min).min(mu_hi).max(0.0);
         let gap = (mu_hi - mu_lo) / mu_hi;
         let xi_lo = 2.0 / mu_hi;
@@ -503,6 +565,7 @@ impl Platform {
             cells_open,
             evaluations: state.evaluations,
             pose_evaluations,
+            cell_records: state.records.unwrap_or_default(),
         })
     }
 
@@ -558,6 +621,16 @@ struct Search {
     evaluations: u64,
     /// The best centre found by the branch and bound since the last local search.
     since_polish: Option<Point>,
+    /// The final cells, when kept.
+    records: Option<Vec<CellRecord>>,
+}
+
+impl Search {
+    fn record(&mut self, cell: &Cell, status: CellStatus, mu_lower_rad_s: Option<f64>) {
+        if let Some(r) = &mut self.records {
+            r.push(CellRecord { lo_deg: to_deg(&cell.lo), hi_deg: to_deg(&cell.hi), status, mu_lower_rad_s });
+        }
+    }
 }
 
 /// The margin by which the target stays below `μ_hi`: a fraction of `tol`, so that the
@@ -580,6 +653,7 @@ fn branch_and_bound(model: &Model, up: &mut Upper<'_>, s: &mut Search, options: 
         let lin = Linearised::new(model, &cell);
         if lin.stroke == Stroke::Unreachable {
             s.cells_unreachable += 1;
+            s.record(&cell, CellStatus::Unreachable, None);
             continue;
         }
         let rel = Relaxation::new(&lin);
@@ -622,6 +696,7 @@ fn branch_and_bound(model: &Model, up: &mut Upper<'_>, s: &mut Search, options: 
         if proved {
             s.certified_min = s.certified_min.min(target);
             s.cells_certified += 1;
+            s.record(&cell, CellStatus::Certified, Some(target));
         } else if (0..6).all(|j| cell.hi[j] - cell.lo[j] <= TINY * root_w[j]) {
             // a tiny cell that fails: its value is within the slack of the target (a local
             // minimum at the target's level); deferred to the end, when the target may have
@@ -651,9 +726,11 @@ fn branch_and_bound(model: &Model, up: &mut Upper<'_>, s: &mut Search, options: 
             s.stuck.push(cell);
         } else if lin.stroke == Stroke::Unreachable {
             s.cells_unreachable += 1;
+            s.record(&cell, CellStatus::Unreachable, None);
         } else {
             s.certified_min = s.certified_min.min(target);
             s.cells_certified += 1;
+            s.record(&cell, CellStatus::Certified, Some(target));
         }
     }
 }
