@@ -72,8 +72,12 @@ same_profile=(--config 'profile.dev.opt-level=3' --config 'profile.dev.debug="li
   --config 'profile.dev.package."*".opt-level=3' --config 'profile.dev.package."*".debug=false')
 # --no-verify: the doctests' build below compiles the unpacked crate (the same check, once)
 cargo publish -p stewart-vib --dry-run --allow-dirty --locked --no-verify "${same_profile[@]}"
+cargo package -p stewart-vib --allow-dirty --locked --no-verify "${same_profile[@]}"
+version="$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)"
+rm -rf "target/package/stewart-vib-$version"
+tar -xzf "target/package/stewart-vib-$version.crate" -C target/package
 CARGO_TARGET_DIR="$root/target" cargo test --doc --locked "${same_profile[@]}" \
-  --manifest-path target/package/stewart-vib-"$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)"/Cargo.toml
+  --manifest-path "target/package/stewart-vib-$version/Cargo.toml"
 
 step "Python wheel and pytest"
 rm -rf target/wheels-test
