@@ -67,7 +67,8 @@ venv="$root/target/venv"
 step "the core crate as published: cargo publish --dry-run, doctests of the unpacked crate"
 # The packaged crate is its own workspace, without our profiles: give it the same dev
 # profile so that the dependencies already built are reused. Its dependencies' features are
-# its own (not unified with the CLI's and the wheel's), so faer and nalgebra build again.
+# its own (not unified with the CLI's and the wheel's): crates/core/Cargo.toml requests the
+# CLI's and the wheel's itself, so that faer and nalgebra are not built again (nor by maturin).
 same_profile=(--config 'profile.dev.opt-level=3' --config 'profile.dev.debug="line-tables-only"'
   --config 'profile.dev.package."*".opt-level=3' --config 'profile.dev.package."*".debug=false')
 # --no-verify: the doctests' build below compiles the unpacked crate (the same check, once)
