@@ -66,9 +66,9 @@ venv="$root/target/venv"
 
 step "the core crate as published: cargo publish --dry-run, doctests of the unpacked crate"
 # The packaged crate is its own workspace, without our profiles: give it the same dev
-# profile so that the dependencies already built are reused. Its dependencies' features are
-# its own (not unified with the CLI's and the wheel's): crates/core/Cargo.toml requests the
-# CLI's and the wheel's itself, so that faer and nalgebra are not built again (nor by maturin).
+# profile (Cargo.toml's) so that what resolves as in the workspace build is reused. Its
+# dependencies' features are its own, as in a user's build (not unified with the CLI's and
+# the wheel's): faer, nalgebra and pulp are built again for it, on purpose.
 same_profile=(--config 'profile.dev.opt-level=3' --config 'profile.dev.debug="line-tables-only"'
   --config 'profile.dev.package."*".opt-level=3' --config 'profile.dev.package."*".debug=false')
 # --no-verify: the doctests' build below compiles the unpacked crate (the same check, once)
@@ -77,12 +77,16 @@ cargo package -p stewart-vib --allow-dirty --locked --no-verify "${same_profile[
 version="$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)"
 rm -rf "target/package/stewart-vib-$version"
 tar -xzf "target/package/stewart-vib-$version.crate" -C target/package
-CARGO_TARGET_DIR="$root/target" cargo test --doc --locked "${same_profile[@]}" \
+# Not linted again (RUSTC_WORKSPACE_WRAPPER unset): the unpacked copy is a workspace member
+# of its own, but the same source was linted by the workspace build
+env -u RUSTC_WORKSPACE_WRAPPER CARGO_TARGET_DIR="$root/target" cargo test --doc --locked "${same_profile[@]}" \
   --manifest-path "target/package/stewart-vib-$version/Cargo.toml"
 
 step "Python wheel and pytest"
 rm -rf target/wheels-test
-# the dev profile is opt-level 3 (see Cargo.toml): no fat LTO in the test command
+# the dev profile is opt-level 3 (see Cargo.toml): no fat LTO in the test command. The wheel
+# alone resolves the features the workspace build did (the root's dev-dependencies and
+# crates/py's request each other's), so faer, nalgebra, pulp and gemm are reused here
 "$venv/bin/python" -m maturin build --profile dev --quiet -m crates/py/Cargo.toml -o target/wheels-test
 "$venv/bin/uv" pip install --quiet --python "$venv/bin/python" --reinstall --no-deps target/wheels-test/stewart_vib-*.whl
 (cd crates/py && STEWART_SWEEP_BIN="$root/target/stewart-sweep-default" "$venv/bin/python" -m pytest -q tests)
