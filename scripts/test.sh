@@ -70,7 +70,7 @@ step "the core crate as published: cargo publish --dry-run, doctests of the unpa
 # dependencies' features are its own, as in a user's build (not unified with the CLI's and
 # the wheel's): faer, nalgebra and pulp are built again for it, on purpose.
 same_profile=(--config 'profile.dev.opt-level=3' --config 'profile.dev.debug="line-tables-only"'
-  --config 'profile.dev.package."*".opt-level=3' --config 'profile.dev.package."*".debug=false')
+  --config 'profile.dev.package."*".debug=false' --config 'profile.dev.build-override.opt-level=0')
 # --no-verify: the doctests' build below compiles the unpacked crate (the same check, once)
 cargo publish -p stewart-vib --dry-run --allow-dirty --locked --no-verify "${same_profile[@]}"
 cargo package -p stewart-vib --allow-dirty --locked --no-verify "${same_profile[@]}"
