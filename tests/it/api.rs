@@ -39,16 +39,16 @@ fn a_new_payload_reaches_the_analysis_and_the_evaluator() {
 #[test]
 fn legs_builders_validate() {
     let legs = Platform::default().legs().clone();
-    let mut k = *legs.stiffness();
+    let mut k = *legs.stiffness().unwrap();
     k[0] = -1.0;
     assert_eq!(field_of(&legs.with_stiffness(k).unwrap_err()), "legs.stiffness[0]");
-    let mut d = *legs.damping();
+    let mut d = *legs.damping().unwrap();
     d[3] = f64::NAN;
     assert_eq!(field_of(&legs.with_damping(d).unwrap_err()), "legs.damping[3]");
     assert_eq!(field_of(&legs.with_stroke(Some(0.9), Some(0.5)).unwrap_err()), "legs.length_min");
     // valid changes apply
     let softer = legs.with_stiffness([1e7; 6]).unwrap();
-    assert_eq!(softer.stiffness(), &[1e7; 6]);
+    assert_eq!(softer.stiffness(), Some(&[1e7; 6]));
     assert_eq!(softer.damping(), legs.damping());
 }
 

@@ -52,7 +52,7 @@ pub(crate) fn random_platform(r: &mut StdRng, proportional: bool) -> Platform {
 /// The default platform with its damping scaled (ξ = 0.004 s × `scale`).
 pub(crate) fn default_with_xi_scale(scale: f64) -> Platform {
     let p = Platform::default();
-    let legs = p.legs().with_damping(p.legs().damping().map(|d| d * scale)).unwrap();
+    let legs = p.legs().with_damping(p.legs().damping().unwrap().map(|d| d * scale)).unwrap();
     p.with_legs(legs).unwrap()
 }
 

@@ -61,8 +61,9 @@ fn impulse_response_matches_the_harmonic_screw_expansion() {
 #[test]
 fn impulse_response_matches_the_twelve_eigen_solutions_without_proportional_damping() {
     let mut r = rng(31);
-    for _ in 0..3 {
-        let p = random_platform(&mut r, false);
+    for case in 0..6 {
+        // half of them with massive legs and joint stiffness and friction
+        let p = if case < 3 { random_platform(&mut r, false) } else { crate::struts::random_strut_platform(&mut r) };
         let pose = random_pose(&mut r);
         let a = p.analyze(&pose, FrameChoice::Com).unwrap();
         let sol = damped_general(&a.stiffness, &a.damping, &a.inertia).unwrap();

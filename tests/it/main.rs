@@ -14,3 +14,4 @@ mod modes;
 mod overdamping;
 mod singular;
 mod stiffness;
+mod struts;

@@ -36,7 +36,7 @@ fn three_criteria_of_over_damping_agree_on_both_sides() {
         assert_eq!(a.overdamping.overdamped, margin > 0.0);
         // the leg-wise form, on the principal screws of ξ²K − 4N
         if let Some(s) = es.screws {
-            let terms = leg_wise_terms(&a.wrenches, p.legs().stiffness(), &a.inertia, xi, &s);
+            let terms = leg_wise_terms(&a.wrenches, &a.leg_stiffness, &a.inertia, xi, &s);
             assert_eq!(terms.iter().all(|(l, r)| l > r), margin > 0.0, "leg-wise condition");
         }
         if margin > 0.0 { over += 1 } else { under += 1 }

@@ -48,7 +48,7 @@ fn stiffness_is_the_hessian_of_the_spring_energy() {
         let l0 = p.legs_at(&pose).lengths;
         let energy = |s: &Vector6<f64>| {
             let l = displaced_lengths(&p, &pose, s);
-            (0..6).map(|i| 0.5 * p.legs().stiffness()[i] * (l[i] - l0[i]).powi(2)).sum::<f64>()
+            (0..6).map(|i| 0.5 * p.legs().stiffness().unwrap()[i] * (l[i] - l0[i]).powi(2)).sum::<f64>()
         };
         let k = p.analyze(&pose, FrameChoice::Base).unwrap().stiffness;
         let h = 1e-5;
@@ -80,7 +80,7 @@ fn stiffness_blocks_match_the_papers_partitioned_form() {
         let d = b - a;
         let x = d * d.transpose() / d.norm_squared();
         let (am, bm) = (skew(&a), skew(&b));
-        let ki = p.legs().stiffness()[i];
+        let ki = p.legs().stiffness().unwrap()[i];
         xi += ki * am * x * bm.transpose();
         ga += ki * am * x;
         gb += ki * x * bm.transpose();

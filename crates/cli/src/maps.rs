@@ -881,7 +881,7 @@ pub(crate) mod tests {
         let cols = DEFAULT_COLUMNS.to_vec();
         let a = write_map(d, "a.parquet", &p, GRID, shard(1, 2), &cols, |_| {});
         let mut damped = p.to_file();
-        damped.legs.damping = stewart_vib::PerLeg::One(9.0e4);
+        damped.legs.damping = Some(stewart_vib::PerLeg::One(9.0e4));
         let other = Platform::from_file(damped).unwrap();
         for (name, platform, spec, edit, want) in [
             (

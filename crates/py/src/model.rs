@@ -159,15 +159,31 @@ pub struct PyLegs(pub(crate) Legs);
 
 #[pymethods]
 impl PyLegs {
-    /// Axial stiffness `kᵢ` of each leg, N/m, shape (6,).
+    /// Constant axial stiffness `kᵢ` of each leg, N/m, shape (6,); None when it depends on
+    /// the length (``[legs.actuator]``: see ``Platform.matrices``' ``leg_stiffness``).
     #[getter]
-    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.0.stiffness())
+    fn stiffness<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.stiffness().map(|k| vec_out(py, k))
     }
-    /// Viscous damping `δᵢ` of each leg, N s/m, shape (6,).
+    /// Constant viscous damping `δᵢ` of each leg, N s/m, shape (6,); None when given as ``xi``.
     #[getter]
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.0.damping())
+    fn damping<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.damping().map(|d| vec_out(py, d))
+    }
+    /// ``ξ`` (s) when the damping is given as ``δᵢ = ξ·kᵢ`` (``legs.xi``), else None.
+    #[getter]
+    fn xi(&self) -> Option<f64> {
+        self.0.xi()
+    }
+    /// Whether the legs have bodies (``[legs.mass]``).
+    #[getter]
+    fn massive(&self) -> bool {
+        self.0.mass().is_some()
+    }
+    /// Whether the stiffness comes from a cylinder's fluid columns (``[legs.actuator]``).
+    #[getter]
+    fn fluid(&self) -> bool {
+        self.0.actuator().is_some()
     }
     /// Shortest allowed leg length, m, or None.
     #[getter]
@@ -186,9 +202,9 @@ impl PyLegs {
     }
     fn __repr__(&self) -> String {
         format!(
-            "Legs(stiffness={:?}, damping={:?}, length_min={}, length_max={})",
-            self.0.stiffness(),
-            self.0.damping(),
+            "Legs(stiffness={}, damping={}, length_min={}, length_max={})",
+            self.0.stiffness().map_or_else(|| "None (k(L), legs.actuator)".to_owned(), |k| format!("{k:?}")),
+            self.0.damping().map_or_else(|| format!("None (xi = {:?} s)", self.0.xi()), |d| format!("{d:?}")),
             py_opt(self.0.length_min()),
             py_opt(self.0.length_max())
         )

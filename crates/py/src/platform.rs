@@ -174,10 +174,10 @@ impl PyPlatform {
             file.payload.inertia = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
         }
         if let Some(k) = stiffness {
-            file.legs.stiffness = PerLeg::Each(per_leg_arg(k, "stiffness")?.to_vec());
+            file.legs.stiffness = Some(PerLeg::Each(per_leg_arg(k, "stiffness")?.to_vec()));
         }
         if let Some(d) = damping {
-            file.legs.damping = PerLeg::Each(per_leg_arg(d, "damping")?.to_vec());
+            file.legs.damping = Some(PerLeg::Each(per_leg_arg(d, "damping")?.to_vec()));
         }
         (file.legs.length_min, file.legs.length_max) = (length_min, length_max);
         let inner = match home {

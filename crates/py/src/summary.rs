@@ -4,7 +4,7 @@
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use stewart_vib::{Extreme, Summary};
+use stewart_vib::{DampingBasis, Extreme, Summary};
 
 use crate::convert::{invalid, vec_out};
 use crate::platform::PyPlatform;
@@ -12,9 +12,17 @@ use crate::platform::PyPlatform;
 /// A pose named in a summary, as pickled: `(value, pose_id, coordinates)`.
 type ExtremeState = Option<(f64, u64, [f64; 6])>;
 
-/// The pickled state: counts, first singular pose, the two extremes, the legs' stiffness and
-/// the platform's ξ.
-type State = ((u64, u64, u64, u64), Option<(u64, [f64; 6])>, ExtremeState, ExtremeState, [f64; 6], Option<f64>);
+/// The legs' part of the pickled state: [`DampingBasis`]'s fields.
+type BasisState = (Option<[f64; 6]>, Option<[f64; 6]>, Option<f64>, Option<f64>);
+
+/// The pickled state: counts, first singular pose, the three extremes (margin, ξ required,
+/// design factor), the legs' damping basis.
+type State = (
+    (u64, u64, u64, u64),
+    Option<(u64, [f64; 6])>,
+    (ExtremeState, ExtremeState, ExtremeState),
+    BasisState,
+);
 
 /// The summary of a sweep (or of its shards, merged): counts of reachable, over-damped and
 /// singular poses, the pose of smallest margin, the pose that needs the most damping and
@@ -24,8 +32,7 @@ type State = ((u64, u64, u64, u64), Option<(u64, [f64; 6])>, ExtremeState, Extre
 #[pyclass(name = "Summary", module = "stewart_vib", frozen)]
 pub struct PySummary {
     summary: Summary,
-    stiffness: [f64; 6],
-    xi: Option<f64>,
+    basis: DampingBasis,
 }
 
 fn extreme_state(e: Option<Extreme>) -> ExtremeState {
@@ -88,8 +95,7 @@ impl PySummary {
                 some(xi_req[i]),
             );
         }
-        let legs = platform.get().inner.legs();
-        Ok(PySummary { summary, stiffness: *legs.stiffness(), xi: legs.proportional_xi() })
+        Ok(PySummary { summary, basis: DampingBasis::of(&platform.get().inner) })
     }
 
     /// The summary of this summary's rows followed by ``later``'s (the next shards, in
@@ -97,11 +103,11 @@ impl PySummary {
     /// legs.
     fn merge(&self, later: &Bound<'_, PySummary>) -> PyResult<Self> {
         let later = later.get();
-        if later.stiffness != self.stiffness || later.xi != self.xi {
+        if later.basis != self.basis {
             return Err(invalid(
                 "later",
-                format!("a summary of legs k = {:?}, xi = {:?}", later.stiffness, later.xi),
-                format!("must be of the same legs as this one (k = {:?}, xi = {:?})", self.stiffness, self.xi),
+                format!("a summary of legs {:?}", later.basis),
+                format!("must be of the same legs as this one ({:?})", self.basis),
             ));
         }
         let mut summary = self.summary.clone();
@@ -142,18 +148,18 @@ impl PySummary {
     /// ``δ = ξ·k`` per leg (N s/m) for the largest ``ξ`` required, shape (6,), or None.
     #[getter]
     fn leg_damping_n_s_per_m<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
-        self.summary.leg_damping(&self.stiffness).map(|d| vec_out(py, &d))
+        self.summary.leg_damping(&self.basis).map(|d| vec_out(py, &d))
     }
 
     /// The summary as ``stewart-sweep summary --json`` prints it (without the keys of the
     /// files: ``grid``, ``frame``, ``platform``, ``files``), numbers unrounded.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let text = self.summary.to_json(&self.stiffness, self.xi).to_string();
+        let text = self.summary.to_json(&self.basis).to_string();
         py.import("json")?.call_method1("loads", (text,))
     }
 
     fn __str__(&self) -> String {
-        self.summary.report(&self.stiffness, self.xi, None)
+        self.summary.report(&self.basis, None)
     }
 
     fn __repr__(&self) -> String {
@@ -170,7 +176,7 @@ impl PySummary {
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other.cast::<PySummary>().is_ok_and(|o| {
             let o = o.get();
-            o.summary == self.summary && o.stiffness == self.stiffness && o.xi == self.xi
+            o.summary == self.summary && o.basis == self.basis
         })
     }
 
@@ -179,10 +185,8 @@ impl PySummary {
         let state: State = (
             (s.poses, s.reachable, s.overdamped, s.singular),
             s.first_singular,
-            extreme_state(s.min_margin),
-            extreme_state(s.max_xi_req),
-            self.stiffness,
-            self.xi,
+            (extreme_state(s.min_margin), extreme_state(s.max_xi_req), extreme_state(s.max_damping_scale)),
+            (self.basis.stiffness, self.basis.damping, self.basis.leg_xi, self.basis.xi),
         );
         let rebuild = py.import("stewart_vib._native")?.getattr("Summary")?.getattr("_from_state")?;
         Ok((rebuild, PyTuple::new(py, [state.into_pyobject(py)?.into_any()])?))
@@ -192,7 +196,7 @@ impl PySummary {
     #[staticmethod]
     #[allow(clippy::large_types_passed_by_value)] // pyo3 extracts the tuple by value
     fn _from_state(state: State) -> Self {
-        let ((poses, reachable, overdamped, singular), first_singular, min_margin, max_xi_req, stiffness, xi) = state;
+        let ((poses, reachable, overdamped, singular), first_singular, (min_margin, max_xi_req, max_scale), basis) = state;
         let mut summary = Summary::default();
         summary.poses = poses;
         summary.reachable = reachable;
@@ -201,6 +205,8 @@ impl PySummary {
         summary.first_singular = first_singular;
         summary.min_margin = extreme_from(min_margin);
         summary.max_xi_req = extreme_from(max_xi_req);
-        PySummary { summary, stiffness, xi }
+        summary.max_damping_scale = extreme_from(max_scale);
+        let (stiffness, damping, leg_xi, xi) = basis;
+        PySummary { summary, basis: DampingBasis::new(stiffness, damping, leg_xi, xi) }
     }
 }

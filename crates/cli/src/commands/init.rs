@@ -132,19 +132,46 @@ inertia = [{}, {}, {}]
     };
     let _ = writeln!(
         s,
-        "# The legs: each an axial spring k and viscous dashpot delta between its joints
-# (massless). One number for all six legs, or a list of six (leg order as the joints).
-# Damping proportional to stiffness (the same xi = delta/k on every leg) is the paper's
-# case, with a closed-form solution, min_eig and margin; otherwise the general 12x12
-# solver and Duffin's condition are used.
+        "# The legs: each an axial spring k and viscous dashpot delta between its joints, a
+# universal joint at the base and a spherical joint at the platform. One number for all
+# six legs, or a list of six (leg order as the joints). Damping proportional to stiffness
+# (the same xi = delta/k on every leg, and free joints) is the paper's case, with a
+# closed-form solution, min_eig and margin; otherwise the general 12x12 solver and
+# Duffin's condition are used.
 [legs]
-stiffness = {}     # k, N/m, > 0
+stiffness = {}     # k, N/m, > 0 (leave out with [legs.actuator] below)
 damping = {}       # delta, N s/m, >= 0 (here xi = delta/k = {} s)
+# xi = 4.0e-3          # instead of damping: delta_i = xi * k_i at every pose, s
 {}  # m, optional: shortest allowed leg (poses outside the stroke are unreachable)
 {}  # m, optional: longest allowed leg
+
+# Optional: massive legs, two rigid bodies on each leg's axis (massless without this).
+# `lower` turns with the leg about the base joint (a cylinder's housing), `upper` moves
+# with the platform joint (rod and piston). Each field one number or a list of six.
+# [legs.mass]
+# lower = {{ mass = 0.1, com = 0.025, inertia = 2.146e-5 }}   # kg; m from the base joint; kg m² transverse, about its centre
+# upper = {{ mass = 0.1, com = 0.025, inertia = 2.146e-5 }}   # kg; m from the platform joint; kg m²
+
+# Optional: the stiffness from a double-acting cylinder's oil columns (instead of
+# legs.stiffness; needs length_min and length_max): k(L) = beta (A1²/V1 + A2²/V2),
+# V1 = V1_0 + A1 (L − length_min), V2 = V2_0 + A2 (length_max − L), in series with
+# series_stiffness if given. Chamber 1 lengthens the leg.
+# [legs.actuator]
+# bulk_modulus = 1.5e9              # beta, Pa: the oil's bulk modulus (a gas spring: n·p)
+# areas = [2.0e-3, 1.2e-3]          # A1, A2, m²
+# dead_volumes = [2.0e-5, 2.0e-5]   # V1_0 at length_min, V2_0 at length_max, m³
+# series_stiffness = 1.0e9          # k_s, N/m, optional (rod, mounts)
+
+# Optional: joint stiffness and viscous friction, isotropic: a torque
+# −stiffness·θ − damping·ω on the relative rotation of leg and base (universal joints: two
+# bending axes) and of platform and leg (spherical joints: three axes). Each field one
+# number or a list of six. Joint friction makes the damping non-proportional.
+# [joints]
+# base = {{ stiffness = 0.0, damping = 0.0 }}       # N m/rad, N m s/rad
+# platform = {{ stiffness = 0.0, damping = 0.0 }}   # N m/rad, N m s/rad
 ",
-        per_leg(&l.stiffness),
-        per_leg(&l.damping),
+        per_leg(l.stiffness.as_ref().expect("the default legs have a constant stiffness")),
+        per_leg(l.damping.as_ref().expect("the default legs have a constant damping")),
         num(platform.legs().proportional_xi().unwrap_or(f64::NAN)),
         opt(l.length_min, "length_min"),
         opt(l.length_max, "length_max")
@@ -188,5 +215,56 @@ mod tests {
         }
         let p = Platform::from_toml_str(&platform_file(false, "hydraulic-6-6")).unwrap();
         assert_eq!(p.name(), "hydraulic-6-6");
+    }
+
+    /// Every optional table the file documents parses when uncommented as written: the leg
+    /// bodies, the cylinder (its `legs.stiffness` then removed), the joints, and `xi` (with
+    /// `legs.damping` removed), each carried into the platform.
+    #[test]
+    fn the_commented_options_parse_when_uncommented() {
+        let text = platform_file(false, "options");
+        // the lines from `from` to the first that starts with `last`, uncommented
+        let uncomment = |text: &str, from: &str, last: &str| {
+            let mut state = 0; // 0 before, 1 inside, 2 after
+            let lines: Vec<String> = text
+                .lines()
+                .map(|line| {
+                    if state == 0 && line == from {
+                        state = 1;
+                    }
+                    if state != 1 {
+                        return line.to_owned();
+                    }
+                    let l = line.strip_prefix("# ").unwrap_or(line).to_owned();
+                    if l.starts_with(last) {
+                        state = 2;
+                    }
+                    l
+                })
+                .collect();
+            lines.join("\n")
+        };
+        let mass = uncomment(&text, "# [legs.mass]", "upper");
+        let p = Platform::from_toml_str(&mass).unwrap_or_else(|e| panic!("{e}\n{mass}"));
+        assert_eq!(p.legs().mass().unwrap().upper().inertia()[5], 2.146e-5);
+        let joints = uncomment(&text, "# [joints]", "platform");
+        let p = Platform::from_toml_str(&joints).unwrap_or_else(|e| panic!("{e}\n{joints}"));
+        assert!(p.joints().is_free(), "the documented values are zeros");
+        let actuator = uncomment(&text, "# [legs.actuator]", "series_stiffness")
+            .lines()
+            .filter(|l| !l.starts_with("stiffness = "))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let p = Platform::from_toml_str(&actuator).unwrap_or_else(|e| panic!("{e}\n{actuator}"));
+        let a = p.legs().actuator().unwrap();
+        assert_eq!((a.bulk_modulus(), a.areas(), a.series_stiffness()), (1.5e9, [2.0e-3, 1.2e-3], Some(1.0e9)));
+        let xi: String = text
+            .lines()
+            .filter(|l| !l.starts_with("damping = "))
+            .map(|l| if l.starts_with("# xi = ") { &l[2..] } else { l })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let p = Platform::from_toml_str(&xi).unwrap_or_else(|e| panic!("{e}\n{xi}"));
+        assert_eq!(p.legs().xi(), Some(4.0e-3));
     }
 }

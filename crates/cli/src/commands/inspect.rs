@@ -68,7 +68,7 @@ fn eigenstiffness_json(m: &Mat6) -> Result<Json> {
 /// The JSON object of `inspect --json`. Non-finite numbers (an infinite pitch or condition
 /// number) are `null`, as JSON has no infinity; `translation` flags the infinite pitches.
 pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &Analysis) -> Result<Json> {
-    let xi = platform.legs().proportional_xi();
+    let xi = platform.proportional_xi();
     let freqs = a.modes.frequencies_hz();
     let screws: Vec<Json> = (0..6)
         .map(|i| {
@@ -114,6 +114,9 @@ pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: 
         "margin": a.overdamping.margin,
         "overdamped": a.overdamping.overdamped,
         "xi_req_s": a.overdamping.xi_req_s,
+        "damping_scale_req": a.damping_scale_req()?,
+        "leg_stiffness_n_per_m": a.leg_stiffness.to_vec(),
+        "leg_damping_n_s_per_m": a.leg_damping.to_vec(),
         "eigenstiffnesses_stiffness": eigenstiffness_json(&a.stiffness)?,
         "eigenstiffnesses_overdamping": od,
     }))
@@ -153,7 +156,7 @@ fn fmt_eig(z: &Complex) -> String {
 /// The readable report.
 pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &Analysis) -> Result<String> {
     let mut s = String::new();
-    let xi = platform.legs().proportional_xi();
+    let xi = platform.proportional_xi();
     let _ = writeln!(s, "platform {:?}", platform.name());
     let _ = writeln!(
         s,
@@ -176,8 +179,8 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
             i + 1,
             a.legs.lengths[i],
             if a.legs.in_stroke[i] { "in stroke" } else { "OUT OF STROKE" },
-            platform.legs().stiffness()[i],
-            platform.legs().damping()[i]
+            a.leg_stiffness[i],
+            a.leg_damping[i]
         );
     }
     let _ = writeln!(
@@ -245,6 +248,17 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
         }
         None => {
             let _ = writeln!(s, "  xi_req  none: the pose is singular, no finite damping over-damps it");
+        }
+    }
+    match a.damping_scale_req()? {
+        Some(x) => {
+            let _ = writeln!(
+                s,
+                "  damping_scale_req {x:.6}  (the least factor on every leg's damping, joints unchanged, that over-damps this pose)"
+            );
+        }
+        None => {
+            let _ = writeln!(s, "  damping_scale_req none: no factor on the legs' damping over-damps this pose");
         }
     }
     let _ =

@@ -8,7 +8,7 @@ use anyhow::Result;
 use arrow_array::{Array, BooleanArray};
 use rayon::prelude::*;
 use serde_json::json;
-use stewart_vib::{Column, Summary};
+use stewart_vib::{Column, DampingBasis, Summary};
 
 use super::print;
 use crate::cli::SummaryArgs;
@@ -19,10 +19,9 @@ pub(crate) fn run(args: &SummaryArgs) -> Result<()> {
     let maps = Maps::open(&args.maps)?;
     maps.check_complete()?;
     let summary = summarise(&maps)?;
-    let legs = maps.platform().legs();
-    let (stiffness, xi) = (legs.stiffness(), legs.proportional_xi());
+    let basis = DampingBasis::of(maps.platform());
     let text = if args.json {
-        let mut j = summary.to_json(stiffness, xi);
+        let mut j = summary.to_json(&basis);
         j["grid"] = json!(maps.grid().to_string());
         j["frame"] = json!(maps.frame().name());
         j["platform"] = json!(maps.platform().name());
@@ -38,7 +37,7 @@ pub(crate) fn run(args: &SummaryArgs) -> Result<()> {
         t.push('\n');
         t
     } else {
-        summary.report(stiffness, xi, None)
+        summary.report(&basis, None)
     };
     print(&text)
 }
@@ -59,8 +58,14 @@ pub(crate) fn summarise(maps: &Maps) -> Result<Summary> {
 fn summarise_file(file: &MapFile) -> Result<Summary> {
     let mut s = Summary::default();
     let axes: Vec<Column> = (0..6).filter_map(Column::coordinate).collect();
-    for batch in file.batches(&Summary::columns())? {
+    let design = file.columns().contains(&Column::DAMPING_SCALE_REQ);
+    let mut wanted = Summary::columns();
+    if design {
+        wanted.push(Column::DAMPING_SCALE_REQ);
+    }
+    for batch in file.batches(&wanted)? {
         let b = batch?;
+        let scale = if design { Some(b.float64(Column::DAMPING_SCALE_REQ)?) } else { None };
         let c = axes.iter().map(|&a| b.float64(a)).collect::<Result<Vec<_>>>()?;
         let reachable = b.boolean(Column::REACHABLE)?;
         let singular = b.boolean(Column::SINGULAR)?;
@@ -69,6 +74,12 @@ fn summarise_file(file: &MapFile) -> Result<Summary> {
         let xi_req = b.float64(Column::XI_REQ)?;
         let flag = |a: &BooleanArray, k: usize| a.is_valid(k).then(|| a.value(k));
         for (k, id) in b.pose_ids().enumerate() {
+            if let Some(x) = scale
+                && flag(reachable, k) == Some(true)
+                && x.is_valid(k)
+            {
+                s.add_damping_scale(id, std::array::from_fn(|i| c[i].value(k)), x.value(k));
+            }
             s.add_cells(
                 id,
                 std::array::from_fn(|i| c[i].value(k)),

@@ -107,8 +107,7 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
         bar.set_style(progress_style());
         bar
     };
-    let xi = platform.legs().proportional_xi();
-    let stiffness = *platform.legs().stiffness();
+    let basis = stewart_vib::DampingBasis::of(&platform);
     let evaluator = Evaluator::new(platform, args.model.frame, columns);
     let result = match opened {
         Opened::Parquet(w) => sweep(&evaluator, &grid, ids, &pool, *w, &progress, &stop),
@@ -126,7 +125,7 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
     }
     if !args.quiet {
         let elapsed: Duration = started.elapsed();
-        eprint!("{}", summary.report(&stiffness, xi, Some(elapsed)));
+        eprint!("{}", summary.report(&basis, Some(elapsed)));
         if !to_stdout {
             eprintln!("wrote {}", out.display());
         }

@@ -29,6 +29,13 @@ pub(crate) fn sym_min_eig(m: &Mat6, what: &str) -> Result<f64> {
     Ok(e.eigenvalues.min())
 }
 
+/// Greatest eigenvalue of a symmetric 6×6 matrix.
+pub(crate) fn sym_max_eig(m: &Mat6, what: &str) -> Result<f64> {
+    let e = SymmetricEigen::try_new(symmetrize(m), 1e-15, 10_000)
+        .ok_or_else(|| Error::Numerical(format!("symmetric eigen-decomposition of {what} did not converge")))?;
+    Ok(e.eigenvalues.max())
+}
+
 /// Flip `v` so that its largest-|·| component is positive.
 pub(crate) fn fix_sign(mut v: Screw) -> Screw {
     let i = v.iamax();

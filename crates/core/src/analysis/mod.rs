@@ -14,7 +14,7 @@ use crate::math::Mat6;
 use crate::platform::{LegState, Platform};
 use crate::pose::Pose;
 use modes::{DampedModes, HarmonicModes, damped_general, damped_proportional, harmonic_modes};
-use overdamping::{Overdamping, overdamping_general, overdamping_proportional};
+use overdamping::{Overdamping, damping_scale_req, overdamping_general, overdamping_proportional};
 
 /// A pose is flagged singular when `μ_max/μ_min` exceeds this: the condition number of
 /// the leg wrenches weighted by stiffness and mass, `N^{-1/2} W diag(√k)`, whose squared
@@ -56,6 +56,12 @@ pub struct Analysis {
     pub damping: Mat6,
     /// `N` in `frame`.
     pub inertia: Mat6,
+    /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`, in `frame` (`damping` less the joints' friction).
+    pub damping_legs: Mat6,
+    /// Each leg's axial stiffness `kᵢ` at the pose, N/m.
+    pub leg_stiffness: [f64; 6],
+    /// Each leg's axial damping `δᵢ` at the pose, N s/m.
+    pub leg_damping: [f64; 6],
     /// Harmonic screws (in `frame`) and frequencies.
     pub modes: HarmonicModes,
     /// The 12 damped eigenvalues and damping ratios.
@@ -83,35 +89,49 @@ pub struct Matrices {
     pub legs: LegState,
     /// Unit leg wrenches (columns) in `frame`.
     pub wrenches: Mat6,
-    /// Stiffness `K = Σ kᵢ wᵢ wᵢᵀ` in `frame`.
+    /// Stiffness `K` in `frame`: the legs' `Σ kᵢ wᵢ wᵢᵀ` and the joints' stiffness.
     pub stiffness: Mat6,
-    /// Damping `D = Σ δᵢ wᵢ wᵢᵀ` in `frame`.
+    /// Damping `D` in `frame`: the legs' `Σ δᵢ wᵢ wᵢᵀ` and the joints' friction.
     pub damping: Mat6,
-    /// Inertia `N` in `frame`.
+    /// Inertia `N` in `frame`: the payload's and the legs' bodies'.
     pub inertia: Mat6,
+    /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`, in `frame`.
+    pub damping_legs: Mat6,
+    /// Each leg's axial stiffness `kᵢ` at the pose, N/m (`k(L)` with a cylinder).
+    pub leg_stiffness: [f64; 6],
+    /// Each leg's axial damping `δᵢ` at the pose, N s/m.
+    pub leg_damping: [f64; 6],
 }
 
 impl Platform {
     /// `K`, `D`, `N` and the leg wrenches at `pose`, in `frame`.
     pub fn matrices(&self, pose: &Pose, frame: FrameChoice) -> Result<Matrices> {
         pose.validate()?;
-        let legs = self.legs_at(pose);
+        let m = self.base_model(pose)?;
         let f = frame.resolve(pose, &self.payload);
-        let wrenches = f.twist_to_base().transpose() * legs.wrenches;
-        let stiffness = f.matrix_from_base_frame(&legs.weighted_gram(&self.legs.stiffness));
-        let damping = f.matrix_from_base_frame(&legs.weighted_gram(&self.legs.damping));
-        let inertia = f.matrix_from_base_frame(&self.payload.inertia_base(pose));
-        Ok(Matrices { frame: f, legs, wrenches, stiffness, damping, inertia })
+        let wrenches = f.twist_to_base().transpose() * m.legs.wrenches;
+        Ok(Matrices {
+            frame: f,
+            wrenches,
+            stiffness: f.matrix_from_base_frame(&m.stiffness),
+            damping: f.matrix_from_base_frame(&m.damping()),
+            inertia: f.matrix_from_base_frame(&m.inertia),
+            damping_legs: f.matrix_from_base_frame(&m.damping_legs),
+            leg_stiffness: m.leg_stiffness,
+            leg_damping: m.leg_damping,
+            legs: m.legs,
+        })
     }
 
     /// Analyse one pose. Matrices, screws and `min_eig` are in `frame`; everything else is
     /// frame-invariant. Unreachable poses are analysed too (`reachable = false`).
     pub fn analyze(&self, pose: &Pose, frame: FrameChoice) -> Result<Analysis> {
-        let Matrices { frame: f, legs, wrenches, stiffness, damping, inertia } = self.matrices(pose, frame)?;
+        let Matrices { frame: f, legs, wrenches, stiffness, damping, inertia, damping_legs, leg_stiffness, leg_damping } =
+            self.matrices(pose, frame)?;
         let condition_number = condition_number(&legs.wrenches)?;
         let modes = harmonic_modes(&stiffness, &inertia)?;
         let singular = is_singular(modes.mu_squared[0], modes.mu_squared[5]);
-        let (damped, overdamping) = if let Some(xi) = self.legs.proportional_xi() {
+        let (damped, overdamping) = if let Some(xi) = self.proportional_xi() {
             let d = damped_proportional(&modes, xi);
             let o = overdamping_proportional(&stiffness, &inertia, &modes, xi, singular)?;
             (d, o)
@@ -131,9 +151,25 @@ impl Platform {
             stiffness,
             damping,
             inertia,
+            damping_legs,
+            leg_stiffness,
+            leg_damping,
             modes,
             damped,
             overdamping,
         })
+    }
+}
+
+impl Analysis {
+    /// The least common factor `s` on every leg's damping `δᵢ` (the joints' friction
+    /// unchanged) that over-damps this pose ([`damping_scale_req`]); `None` where no factor
+    /// does (a singular pose, or a leg without damping).
+    pub fn damping_scale_req(&self) -> Result<Option<f64>> {
+        if self.singular {
+            return Ok(None);
+        }
+        let joints = self.damping - self.damping_legs;
+        damping_scale_req(&self.stiffness, &self.damping_legs, &joints, &self.inertia, &self.modes)
     }
 }

@@ -4,7 +4,7 @@
 //! General case: Duffin's condition `(zᵀDz)² > 4(zᵀNz)(zᵀKz)` for all `z ≠ 0`, certified by
 //! all 12 eigenvalues real and `Q(σ) = σ²N + σD + K ≺ 0` at a σ between the 6th and 7th.
 
-use crate::analysis::linalg::sym_min_eig;
+use crate::analysis::linalg::{sym_max_eig, sym_min_eig};
 use crate::analysis::modes::{DampedModes, HarmonicModes};
 use crate::error::Result;
 use crate::math::{Mat6, symmetrize};
@@ -99,4 +99,59 @@ pub fn leg_wise_terms(w: &Mat6, stiffness: &[f64; 6], n: &Mat6, xi: f64, princip
         let rhs = 4.0 * (s.transpose() * n * s)[0];
         (lhs, rhs)
     })
+}
+
+/// The damping design of a pose: the least common factor `s` on the legs' damping `D_legs`
+/// (the joints' `D_joints` unchanged) for which `N z̈ + (s D_legs + D_joints) ż + K z = 0` is
+/// over-damped; `None` when `D_legs` is not positive definite (a singular pose, or a leg
+/// without damping: no factor then suffices). `0` when the joints' friction alone over-damps.
+///
+/// Duffin: over-damped iff `Q(σ) = σ²N + σD + K ≺ 0` for some `σ < 0`. With `τ = −σ` that is
+/// `s D_legs ≻ τN + K/τ − D_joints`, so
+/// `s_req = min over τ > 0 of f(τ) = λ_max(τN + K/τ − D_joints, D_legs)` (the generalised
+/// eigenvalue). `τN + K/τ` is matrix-convex in τ and `λ_max(·, D_legs)` is convex and
+/// monotone, so `f` is convex; every `zᵀ(τN + K/τ)z / zᵀD_legs z` falls while
+/// `τ² < zᵀKz / zᵀNz` and rises after, so `f` falls below `μ_min` and rises above `μ_max`,
+/// and its minimum is found by golden-section search on `[μ_min, μ_max]` (in `ln τ`). With
+/// proportional damping `D = ξK` it is `2/(ξ μ_min)`: `ξ_req/ξ`.
+pub fn damping_scale_req(
+    k: &Mat6,
+    d_legs: &Mat6,
+    d_joints: &Mat6,
+    n: &Mat6,
+    modes: &HarmonicModes,
+) -> Result<Option<f64>> {
+    let Some(chol) = symmetrize(d_legs).cholesky() else { return Ok(None) };
+    let l_inv = match chol.l().try_inverse() {
+        Some(l) => l,
+        None => return Ok(None),
+    };
+    let f = |ln_tau: f64| -> Result<f64> {
+        let tau = ln_tau.exp();
+        let x = n * tau + k / tau - d_joints;
+        sym_max_eig(&(l_inv * x * l_inv.transpose()), "the damping design's pencil")
+    };
+    let (mu_min, mu_max) = (modes.mu_min(), modes.mu_max());
+    if !(mu_min > 0.0) {
+        return Ok(None);
+    }
+    let (mut a, mut b) = (mu_min.ln(), mu_max.ln());
+    const INV_PHI: f64 = 0.618_033_988_749_894_8;
+    let mut c = b - INV_PHI * (b - a);
+    let mut d = a + INV_PHI * (b - a);
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    // down to 1e-7 in ln τ: f is flat at its minimum, so its value is then exact to round-off
+    while b - a > 1e-7 {
+        if fc <= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - INV_PHI * (b - a);
+            fc = f(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + INV_PHI * (b - a);
+            fd = f(d)?;
+        }
+    }
+    let best = [fc, fd, f(a)?, f(b)?].into_iter().fold(f64::INFINITY, f64::min);
+    Ok(Some(best.max(0.0)))
 }

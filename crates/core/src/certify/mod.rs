@@ -301,7 +301,8 @@ impl Certificate {
     /// The leg damping `δᵢ = ξ_req,upper · kᵢ` (N s/m) proved to over-damp every reachable
     /// pose of the box; `None` when singular.
     pub fn damping_sufficient(&self, platform: &Platform) -> Option<[f64; 6]> {
-        self.xi_req_upper_s.is_finite().then(|| platform.legs().stiffness().map(|k| self.xi_req_upper_s * k))
+        let k = platform.legs().stiffness()?;
+        self.xi_req_upper_s.is_finite().then(|| k.map(|k| self.xi_req_upper_s * k))
     }
 
     /// The certificate as one JSON object (what `stewart-sweep certify --json` prints and
@@ -435,9 +436,24 @@ impl Platform {
     /// ```
     pub fn certify(&self, pose_box: &PoseBox, options: &CertifyOptions) -> Result<Certificate> {
         let options = CertifyOptions::new(options.tol, options.max_evals)?.with_cells(options.cells);
-        let Some(xi) = self.legs().proportional_xi() else {
-            let ratios: Vec<String> =
-                (0..6).map(|i| format!("{:e}", self.legs().damping()[i] / self.legs().stiffness()[i])).collect();
+        if !self.is_ideal() {
+            let what = if self.legs().mass().is_some() {
+                "legs.mass"
+            } else if self.legs().actuator().is_some() {
+                "legs.actuator"
+            } else {
+                "joints"
+            };
+            return Err(Error::invalid(
+                what,
+                "given",
+                "the workspace certificate is implemented for the paper's model only (massless legs of                  constant stiffness, free joints); it is not available for this platform",
+            ));
+        }
+        let Some(xi) = self.proportional_xi() else {
+            let d = self.legs().damping().copied().unwrap_or([f64::NAN; 6]);
+            let k = self.legs().stiffness().copied().unwrap_or([f64::NAN; 6]);
+            let ratios: Vec<String> = (0..6).map(|i| format!("{:e}", d[i] / k[i])).collect();
             return Err(Error::invalid(
                 "legs.damping",
                 format!("delta/k = [{}] s", ratios.join(", ")),

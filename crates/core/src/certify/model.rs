@@ -48,7 +48,7 @@ impl Model {
         let moments = payload.principal_moments();
         let s = axes * Mat3::from_diagonal(&moments.map(|i| 1.0 / i.sqrt())) * axes.transpose();
         let com = payload.com();
-        let k = platform.legs().stiffness();
+        let k = platform.legs().stiffness().expect("the certificate is for constant leg stiffness (checked before)");
         let b = *platform.platform_joints();
         let mut c = [Mat36::zeros(); 6];
         let mut c_norm2 = [0.0; 6];

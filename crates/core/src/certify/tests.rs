@@ -261,7 +261,7 @@ fn options_are_validated() {
 #[test]
 fn non_proportional_damping_is_refused() {
     let p = Platform::default();
-    let mut d = *p.legs().damping();
+    let mut d = *p.legs().damping().unwrap();
     d[2] *= 1.5;
     let p = p.clone().with_legs(p.legs().with_damping(d).unwrap()).unwrap();
     let b = PoseBox::parse("x=-0.01:0.01", p.home()).unwrap();

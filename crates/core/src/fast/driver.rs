@@ -273,5 +273,7 @@ fn row_values(v: &DefaultValues) -> RowValues {
         overdamped: v.margin > 0.0,
         xi_req_s: v.xi_req_s,
         modes: None,
+        leg_stiffness: None,
+        damping_scale_req: None,
     }
 }

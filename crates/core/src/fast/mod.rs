@@ -140,7 +140,11 @@ pub(crate) struct Located<S: Simd> {
 impl Kernel {
     /// `None` unless the damping is proportional (the closed form needs `D = ξK`).
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
-        let xi = p.legs.proportional_xi()?;
+        let xi = p.proportional_xi()?;
+        let k = *p.legs.stiffness()?;
+        if !p.is_ideal() {
+            return None;
+        }
         let pa = p.payload.principal_axes();
         let cp = p.payload.com();
         let b_com = p.platform_joints.map(|b| pa.inverse() * (b - cp));
@@ -150,7 +154,7 @@ impl Kernel {
         let inv_sqrt_d = d.map(|x| 1.0 / x.sqrt());
         Some(Kernel {
             xi,
-            k: p.legs.stiffness,
+            k,
             b_com,
             d,
             inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),

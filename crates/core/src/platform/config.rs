@@ -22,6 +22,9 @@ pub struct PlatformFile {
     /// The home pose (unnamed grid axes stay here). Defaults to the origin, level.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub home: Option<HomeFile>,
+    /// Joint stiffness and friction (frictionless, free joints without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<JointsFile>,
 }
 
 /// `[geometry]`: either `base_joints` + `platform_joints`, or `[geometry.symmetric]`.
@@ -76,20 +79,103 @@ pub enum PerLeg {
     Each(Vec<f64>),
 }
 
-/// `[legs]`.
+/// `[legs]`. The stiffness is either `stiffness` (constant) or `[legs.actuator]` (fluid
+/// columns, `k(L)`); the damping either `damping` (δ, N s/m) or `xi` (s, `δᵢ = ξ·kᵢ(L)` at
+/// each pose).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LegsFile {
-    /// Axial stiffness `kᵢ`, N/m.
-    pub stiffness: PerLeg,
-    /// Viscous damping `δᵢ`, N s/m.
-    pub damping: PerLeg,
+    /// Axial stiffness `kᵢ`, N/m (absent when `actuator` is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<PerLeg>,
+    /// Viscous damping `δᵢ`, N s/m (absent when `xi` is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<PerLeg>,
+    /// `ξ = δ/k`, s: the damping of every leg proportional to its stiffness at each pose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xi: Option<f64>,
     /// Shortest leg length allowed, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length_min: Option<f64>,
     /// Longest leg length allowed, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length_max: Option<f64>,
+    /// `[legs.mass]`: the legs' two bodies (massless legs without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<LegMassFile>,
+    /// `[legs.actuator]`: the stiffness from the fluid columns, `k(L)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorFile>,
+}
+
+/// `[legs.mass]`: the lower body (turning with the leg about the base joint) and the upper
+/// body (moving with the platform joint) of every leg.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LegMassFile {
+    /// The body on the base side.
+    pub lower: LegBodyFile,
+    /// The body on the platform side.
+    pub upper: LegBodyFile,
+}
+
+/// One body of a leg, on the leg's axis: each field one number for every leg, or six.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LegBodyFile {
+    /// kg, ≥ 0.
+    pub mass: PerLeg,
+    /// Distance of its centre of mass from its joint (the base joint for `lower`, the
+    /// platform joint for `upper`), along the leg, m.
+    pub com: PerLeg,
+    /// Transverse moment of inertia about its centre of mass, kg m².
+    pub inertia: PerLeg,
+}
+
+/// `[legs.actuator]`: a double-acting cylinder whose oil columns make the leg's stiffness,
+/// `k(L) = β(A₁²/V₁ + A₂²/V₂)`, `V₁ = V₁⁰ + A₁(L − L_min)`, `V₂ = V₂⁰ + A₂(L_max − L)`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorFile {
+    /// β, Pa: the oil's bulk modulus (for a gas spring, n·p).
+    pub bulk_modulus: f64,
+    /// `[A₁, A₂]`, m²: chamber 1 lengthens the leg, chamber 2 shortens it.
+    pub areas: [f64; 2],
+    /// `[V₁⁰, V₂⁰]`, m³: chamber 1's volume at `length_min`, chamber 2's at `length_max`.
+    pub dead_volumes: [f64; 2],
+    /// `k_s`, N/m: a structural stiffness in series with the fluid's (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series_stiffness: Option<f64>,
+}
+
+/// `[joints]`: isotropic stiffness and viscous friction of the joints.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointsFile {
+    /// The universal joints at the base (the leg's two bending axes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<JointFile>,
+    /// The spherical joints at the platform (all three axes of the platform relative to the leg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platform: Option<JointFile>,
+}
+
+/// One kind of joint: each field one number for every leg, or six.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JointFile {
+    /// `k_θ`, N m/rad, ≥ 0.
+    #[serde(default = "PerLeg::zero")]
+    pub stiffness: PerLeg,
+    /// `c_θ`, N m s/rad, ≥ 0.
+    #[serde(default = "PerLeg::zero")]
+    pub damping: PerLeg,
+}
+
+impl PerLeg {
+    fn zero() -> Self {
+        PerLeg::One(0.0)
+    }
 }
 
 /// `[home]`.

@@ -3,15 +3,23 @@
 
 use std::path::Path;
 
+pub(crate) mod actuator;
 pub(crate) mod config;
+pub(crate) mod joints;
 pub(crate) mod legs;
 pub(crate) mod payload;
 
 use crate::error::{Error, Result, finite};
 use crate::math::{Mat3, Vec3};
 use crate::pose::Pose;
-use config::{GeometryFile, HomeFile, LegsFile, PayloadFile, PerLeg, PlatformFile, SymmetricFile};
-pub use legs::{LegState, Legs, MIN_LEG_LENGTH};
+use crate::math::Mat6;
+pub use actuator::Actuator;
+use config::{
+    ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, PayloadFile,
+    PerLeg, PlatformFile, SymmetricFile,
+};
+pub use joints::{Joint, Joints};
+pub use legs::{LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, MIN_LEG_LENGTH};
 pub use payload::Payload;
 
 /// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose — validated as a
@@ -38,6 +46,35 @@ pub struct Platform {
     pub(crate) legs: Legs,
     /// Home pose: unnamed grid axes stay here.
     pub(crate) home: Pose,
+    /// Joint stiffness and friction (free joints by default).
+    pub(crate) joints: Joints,
+}
+
+/// The model's matrices at one pose in the base frame, and the legs' values there: the one
+/// place `K`, `D` and `N` are assembled (the analysis, the home check and the certificate's
+/// model read them from here; the fast kernel is tested against them).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct BaseModel {
+    pub(crate) legs: LegState,
+    /// `kᵢ` at the pose, N/m.
+    pub(crate) leg_stiffness: [f64; 6],
+    /// `δᵢ` at the pose, N s/m.
+    pub(crate) leg_damping: [f64; 6],
+    /// `K`: legs and joints.
+    pub(crate) stiffness: Mat6,
+    /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`.
+    pub(crate) damping_legs: Mat6,
+    /// The joints' part of `D`.
+    pub(crate) damping_joints: Mat6,
+    /// `N`: payload and legs' bodies.
+    pub(crate) inertia: Mat6,
+}
+
+impl BaseModel {
+    /// `D`, legs and joints.
+    pub(crate) fn damping(&self) -> Mat6 {
+        self.damping_legs + self.damping_joints
+    }
 }
 
 impl Platform {
@@ -60,7 +97,7 @@ impl Platform {
             }
         }
         home.validate().map_err(|_| Error::invalid("home", format!("{:?}", home.to_array_rad()), "must be finite"))?;
-        let p = Platform { name: name.into(), base_joints, platform_joints, payload, legs, home };
+        let p = Platform { name: name.into(), base_joints, platform_joints, payload, legs, home, joints: Joints::default() };
         for i in 0..6 {
             let l = (home.transform_point(&p.platform_joints[i]) - p.base_joints[i]).norm();
             if l <= 1e-12 {
@@ -105,20 +142,126 @@ impl Platform {
         &self.home
     }
 
+    /// Joint stiffness and friction.
+    pub fn joints(&self) -> &Joints {
+        &self.joints
+    }
+
+    /// This platform with other joints (checked at home again: stiff joints never make it
+    /// singular, but the check is the same for every change).
+    pub fn with_joints(self, joints: Joints) -> Result<Self> {
+        let p = Platform { joints, ..self };
+        p.check_home()?;
+        Ok(p)
+    }
+
+    /// `ξ` when the damping is proportional to the stiffness at every pose, `D = ξK`: the
+    /// legs' `δᵢ = ξkᵢ` ([`Legs::proportional_xi`]) and every joint's `c_θ = ξk_θ` (free
+    /// joints qualify). The closed forms and the fast kernel need it.
+    pub fn proportional_xi(&self) -> Option<f64> {
+        let xi = self.legs.proportional_xi()?;
+        let same = |k: f64, c: f64| (c - xi * k).abs() <= 1e-12 * c.abs().max((xi * k).abs());
+        let joints_too = [&self.joints.base, &self.joints.platform]
+            .iter()
+            .all(|j| (0..6).all(|i| same(j.stiffness()[i], j.damping()[i])));
+        joints_too.then_some(xi)
+    }
+
+    /// The paper's model: massless legs of constant stiffness, free joints.
+    pub fn is_ideal(&self) -> bool {
+        self.legs.is_ideal() && self.joints.is_free()
+    }
+
+    /// `K`, `D` and `N` at a pose in the base frame, with the legs there.
+    ///
+    /// Errors when the model is not defined at the pose: a leg's body whose centre lies
+    /// beyond the leg, or a cylinder leg outside its stroke (its chambers' volumes are only
+    /// meaningful inside).
+    pub(crate) fn base_model(&self, pose: &Pose) -> Result<BaseModel> {
+        let legs = self.legs_at(pose);
+        if self.legs.actuator().is_some()
+            && let Some(i) = (0..6).find(|&i| !self.legs.in_stroke(legs.lengths[i]))
+        {
+            return Err(Error::invalid(
+                "legs.actuator",
+                format!("leg {} of length {} m", i + 1, legs.lengths[i]),
+                format!(
+                    "k(L) of a cylinder is defined inside its stroke only (legs.length_min {}, legs.length_max {})",
+                    self.legs.length_min.unwrap_or(f64::NAN),
+                    self.legs.length_max.unwrap_or(f64::NAN)
+                ),
+            ));
+        }
+        let leg_stiffness = self.legs.stiffness_at(&legs.lengths);
+        let leg_damping = self.legs.damping_for(&leg_stiffness);
+        let mut stiffness = legs.weighted_gram(&leg_stiffness);
+        let damping_legs = legs.weighted_gram(&leg_damping);
+        let mut damping_joints = Mat6::zeros();
+        if !self.joints.is_free() {
+            for i in 0..6 {
+                if legs.lengths[i] > MIN_LEG_LENGTH && legs.lengths[i].is_finite() {
+                    self.joints.add_leg(
+                        i,
+                        &legs.base_joints[i],
+                        &legs.platform_joints[i],
+                        &mut stiffness,
+                        &mut damping_joints,
+                    );
+                }
+            }
+        }
+        let mut inertia = self.payload.inertia_base(pose);
+        if let Some(mass) = self.legs.mass.as_ref().filter(|m| !m.is_zero()) {
+            mass.check_within(&legs.lengths)?;
+            inertia += mass.inertia_base(&legs);
+        }
+        let sym = |m: Mat6| (m + m.transpose()) * 0.5;
+        Ok(BaseModel {
+            legs,
+            leg_stiffness,
+            leg_damping,
+            stiffness: sym(stiffness),
+            damping_legs,
+            damping_joints: sym(damping_joints),
+            inertia,
+        })
+    }
+
+    /// Stiffness `K` at a pose, base frame: the legs' `Σ kᵢ wᵢ wᵢᵀ` and the joints' terms (N/m,
+    /// N, N m/rad blocks); in any frame, [`Platform::matrices`].
+    pub fn stiffness_base(&self, pose: &Pose) -> Result<Mat6> {
+        Ok(self.base_model(pose)?.stiffness)
+    }
+
+    /// Damping `D` at a pose, base frame: the legs' `Σ δᵢ wᵢ wᵢᵀ` and the joints' friction.
+    pub fn damping_base(&self, pose: &Pose) -> Result<Mat6> {
+        Ok(self.base_model(pose)?.damping())
+    }
+
+    /// Inertia `N` at a pose, base frame: the payload ([`crate::Payload::inertia_base`]) and
+    /// the legs' bodies ([`LegMass`]).
+    pub fn inertia_base(&self, pose: &Pose) -> Result<Mat6> {
+        Ok(self.base_model(pose)?.inertia)
+    }
+
     /// This platform with another home pose, validated as [`Platform::new`] does.
     pub fn with_home(self, home: Pose) -> Result<Self> {
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)
+        let joints = self.joints;
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)?.with_joints(joints)
     }
 
     /// This platform with other legs, validated as [`Platform::new`] does (the home pose
     /// must be inside the new stroke).
     pub fn with_legs(self, legs: Legs) -> Result<Self> {
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)
+        let joints = self.joints;
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)?.with_joints(joints)
     }
 
     /// This platform carrying another payload, validated as [`Platform::new`] does.
     pub fn with_payload(self, payload: Payload) -> Result<Self> {
-        Platform::new(self.name, self.base_joints, self.platform_joints, payload, self.legs, self.home)
+        let joints = self.joints;
+        Platform::new(self.name, self.base_joints, self.platform_joints, payload, self.legs, self.home)?
+            .with_joints(joints)
     }
 
     /// This platform under another name.
@@ -162,9 +305,8 @@ impl Platform {
                 ));
             }
         }
-        let k = legs.weighted_gram(&self.legs.stiffness);
-        let n = self.payload.inertia_base(&self.home);
-        let mu2 = crate::analysis::modes::harmonic_modes(&k, &n)?.mu_squared;
+        let m = self.base_model(&self.home)?;
+        let mu2 = crate::analysis::modes::harmonic_modes(&m.stiffness, &m.inertia)?.mu_squared;
         if crate::analysis::is_singular(mu2[0], mu2[5]) {
             let ratio = if mu2[0] > 0.0 { format!("{:.3e}", (mu2[5] / mu2[0]).sqrt()) } else { "inf".to_owned() };
             return Err(Error::invalid(
@@ -200,12 +342,16 @@ impl Platform {
                 inertia: [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.5]],
             },
             legs: LegsFile {
-                stiffness: PerLeg::One(2.0e7),
-                damping: PerLeg::One(8.0e4),
+                stiffness: Some(PerLeg::One(2.0e7)),
+                damping: Some(PerLeg::One(8.0e4)),
+                xi: None,
                 length_min: Some(0.55),
                 length_max: Some(0.85),
+                mass: None,
+                actuator: None,
             },
             home: Some(HomeFile { position: [0.0, 0.0, 0.6], rpy_deg: [0.0, 0.0, 0.0] }),
+            joints: None,
         }
     }
 
@@ -261,14 +407,25 @@ impl Platform {
         let p = &f.payload;
         let inertia = Mat3::from_fn(|r, c| p.inertia[r][c]);
         let payload = Payload::new(p.mass, Vec3::from(p.com), inertia)?;
-        let legs = Legs::new(
-            per_leg("legs.stiffness", &f.legs.stiffness)?,
-            per_leg("legs.damping", &f.legs.damping)?,
-            f.legs.length_min,
-            f.legs.length_max,
-        )?;
+        let legs = legs_from_file(&f.legs)?;
+        let joints = match &f.joints {
+            None => Joints::default(),
+            Some(j) => {
+                let kind = |field: &str, j: &Option<JointFile>| -> Result<Joint> {
+                    match j {
+                        None => Ok(Joint::default()),
+                        Some(j) => Joint::new(
+                            field,
+                            per_leg(&format!("{field}.stiffness"), &j.stiffness)?,
+                            per_leg(&format!("{field}.damping"), &j.damping)?,
+                        ),
+                    }
+                };
+                Joints::new(kind("joints.base", &j.base)?, kind("joints.platform", &j.platform)?)
+            }
+        };
         let home = home(f.home)?;
-        Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)
+        Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)?.with_joints(joints)
     }
 
     /// Parse a TOML platform file (errors carry the line and column).
@@ -318,15 +475,19 @@ impl Platform {
                     [i[(2, 0)], i[(2, 1)], i[(2, 2)]],
                 ],
             },
-            legs: LegsFile {
-                stiffness: PerLeg::Each(self.legs.stiffness.to_vec()),
-                damping: PerLeg::Each(self.legs.damping.to_vec()),
-                length_min: self.legs.length_min,
-                length_max: self.legs.length_max,
-            },
+            legs: legs_to_file(&self.legs),
             home: Some(HomeFile {
                 position: [self.home.position.x, self.home.position.y, self.home.position.z],
                 rpy_deg: [r.to_degrees(), p.to_degrees(), y.to_degrees()],
+            }),
+            joints: (!self.joints.is_free()).then(|| {
+                let kind = |j: &Joint| {
+                    (!j.is_free()).then(|| JointFile {
+                        stiffness: PerLeg::Each(j.stiffness().to_vec()),
+                        damping: PerLeg::Each(j.damping().to_vec()),
+                    })
+                };
+                JointsFile { base: kind(&self.joints.base), platform: kind(&self.joints.platform) }
             }),
         }
     }
@@ -382,6 +543,81 @@ fn six_points(field: &str, pts: &[[f64; 3]]) -> Result<[Vec3; 6]> {
         return Err(Error::invalid(field, format!("{} joints", pts.len()), "must list exactly 6 joints"));
     }
     Ok(std::array::from_fn(|i| Vec3::from(pts[i])))
+}
+
+/// `[legs]` validated: the stiffness from `stiffness` or `[legs.actuator]`, the damping from
+/// `damping` or `xi`, the bodies from `[legs.mass]`.
+fn legs_from_file(f: &LegsFile) -> Result<Legs> {
+    let (stiffness, actuator) = match (&f.stiffness, &f.actuator) {
+        (Some(k), None) => (per_leg("legs.stiffness", k)?, None),
+        (None, Some(a)) => {
+            (std::array::from_fn(|_| 1.0), Some(Actuator::new(a.bulk_modulus, a.areas, a.dead_volumes, a.series_stiffness)?))
+        }
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                "legs.stiffness",
+                "both legs.stiffness and [legs.actuator]",
+                "give the stiffness either as legs.stiffness or from the fluid columns of [legs.actuator], not both",
+            ));
+        }
+        (None, None) => {
+            return Err(Error::invalid("legs.stiffness", "missing", "give legs.stiffness (N/m) or [legs.actuator]"));
+        }
+    };
+    let (damping, xi) = match (&f.damping, f.xi) {
+        (Some(d), None) => (per_leg("legs.damping", d)?, None),
+        (None, Some(xi)) => ([0.0; 6], Some(xi)),
+        (Some(_), Some(xi)) => {
+            return Err(Error::invalid(
+                "legs.xi",
+                format!("{xi} with legs.damping"),
+                "give the damping either as legs.damping (N s/m) or as legs.xi (s, δ = ξ·k), not both",
+            ));
+        }
+        (None, None) => {
+            return Err(Error::invalid("legs.damping", "missing", "give legs.damping (N s/m) or legs.xi (s)"));
+        }
+    };
+    let mut legs = Legs::new(stiffness, damping, f.length_min, f.length_max)?;
+    if let Some(a) = actuator {
+        legs = legs.with_actuator(a)?;
+    }
+    if let Some(xi) = xi {
+        legs = legs.with_xi(xi)?;
+    }
+    if let Some(m) = &f.mass {
+        let body = |side: &str, b: &LegBodyFile| {
+            let field = format!("legs.mass.{side}");
+            LegBody::new(
+                &field,
+                per_leg(&format!("{field}.mass"), &b.mass)?,
+                per_leg(&format!("{field}.com"), &b.com)?,
+                per_leg(&format!("{field}.inertia"), &b.inertia)?,
+            )
+        };
+        legs = legs.with_mass(Some(LegMass::new(body("lower", &m.lower)?, body("upper", &m.upper)?)))?;
+    }
+    Ok(legs)
+}
+
+/// `[legs]` normalised: six values per leg.
+fn legs_to_file(legs: &Legs) -> LegsFile {
+    let each = |v: &[f64; 6]| PerLeg::Each(v.to_vec());
+    let body = |b: &LegBody| LegBodyFile { mass: each(b.mass()), com: each(b.com()), inertia: each(b.inertia()) };
+    LegsFile {
+        stiffness: legs.stiffness().map(each),
+        damping: legs.damping().map(each),
+        xi: legs.xi(),
+        length_min: legs.length_min,
+        length_max: legs.length_max,
+        mass: legs.mass().map(|m| LegMassFile { lower: body(m.lower()), upper: body(m.upper()) }),
+        actuator: legs.actuator().map(|a| ActuatorFile {
+            bulk_modulus: a.bulk_modulus(),
+            areas: a.areas(),
+            dead_volumes: a.dead_volumes(),
+            series_stiffness: a.series_stiffness(),
+        }),
+    }
 }
 
 fn per_leg(field: &str, v: &PerLeg) -> Result<[f64; 6]> {

@@ -48,6 +48,12 @@ pub struct RowValues {
     /// All six modes, when the evaluator was asked for mode columns (boxed: most sweeps do
     /// not ask, and a row without them is 40 % smaller to move and to encode from).
     pub modes: Option<Box<ModeValues>>,
+    /// Each leg's axial stiffness at the pose, N/m, when the evaluator was asked for the
+    /// `legs` group's `k` columns.
+    pub leg_stiffness: Option<Box<[f64; 6]>>,
+    /// The least common factor on the legs' damping that over-damps the pose (the `design`
+    /// group), when asked for; `None` too where no factor does (singular pose).
+    pub damping_scale_req: Option<f64>,
 }
 
 /// The per-mode columns.
@@ -141,6 +147,8 @@ pub enum Group {
     Legs,
     /// All six modes (`modes`): frequencies, damping ratios, harmonic-screw pitches.
     Modes,
+    /// Damping design (`design`): the factor on the legs' damping that over-damps the pose.
+    Design,
 }
 
 impl Group {
@@ -151,6 +159,7 @@ impl Group {
             Group::Default => "default",
             Group::Legs => "legs",
             Group::Modes => "modes",
+            Group::Design => "design",
         }
     }
 }
@@ -182,6 +191,9 @@ fn damping_ratio<const I: usize>(r: &Row) -> Option<f64> {
 fn pitch<const I: usize>(r: &Row) -> Option<f64> {
     Some(r.modes()?.pitches_m[I])
 }
+fn leg_stiffness<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.analysis()?.leg_stiffness.as_ref()?[I])
+}
 
 const fn def(
     name: &'static str,
@@ -194,12 +206,12 @@ const fn def(
     ColumnDef { name, unit, group, nullable, meaning, read }
 }
 
-use Group::{Default as D, Legs as L, Modes as Mo, Pose as P};
+use Group::{Default as D, Design as De, Legs as L, Modes as Mo, Pose as P};
 use Read::{Boolean as B, Float64 as F};
 
-/// Every column, in canonical order: pose, default analysis, legs, frequencies, damping
-/// ratios, pitches. A selection is always written in this order.
-pub const COLUMNS: [ColumnDef; 41] = [
+/// Every column, in canonical order: pose, default analysis, legs (lengths, stiffnesses),
+/// frequencies, damping ratios, pitches, design. A selection is always written in this order.
+pub const COLUMNS: [ColumnDef; 48] = [
     def("pose_id", "–", P, false, "index in the grid (C order, yaw fastest)", Read::PoseId),
     def("x_m", "m", P, false, "position of the platform frame's origin, x", Read::Coordinate(0)),
     def("y_m", "m", P, false, "position of the platform frame's origin, y", Read::Coordinate(1)),
@@ -265,6 +277,19 @@ pub const COLUMNS: [ColumnDef; 41] = [
     def("l4_m", "m", L, false, "length of leg 4", Read::Leg(3)),
     def("l5_m", "m", L, false, "length of leg 5", Read::Leg(4)),
     def("l6_m", "m", L, false, "length of leg 6", Read::Leg(5)),
+    def(
+        "k1_n_per_m",
+        "N/m",
+        L,
+        true,
+        "axial stiffness of leg 1 at the pose: `k(L)` with `[legs.actuator]`, else the constant",
+        F(leg_stiffness::<0>),
+    ),
+    def("k2_n_per_m", "N/m", L, true, "axial stiffness of leg 2", F(leg_stiffness::<1>)),
+    def("k3_n_per_m", "N/m", L, true, "axial stiffness of leg 3", F(leg_stiffness::<2>)),
+    def("k4_n_per_m", "N/m", L, true, "axial stiffness of leg 4", F(leg_stiffness::<3>)),
+    def("k5_n_per_m", "N/m", L, true, "axial stiffness of leg 5", F(leg_stiffness::<4>)),
+    def("k6_n_per_m", "N/m", L, true, "axial stiffness of leg 6", F(leg_stiffness::<5>)),
     def("f1_hz", "Hz", Mo, true, "undamped natural frequency 1 (ascending)", F(frequency::<0>)),
     def("f2_hz", "Hz", Mo, true, "undamped natural frequency 2", F(frequency::<1>)),
     def("f3_hz", "Hz", Mo, true, "undamped natural frequency 3", F(frequency::<2>)),
@@ -283,6 +308,14 @@ pub const COLUMNS: [ColumnDef; 41] = [
     def("h4_m", "m/rad", Mo, true, "pitch of harmonic screw 4", F(pitch::<3>)),
     def("h5_m", "m/rad", Mo, true, "pitch of harmonic screw 5", F(pitch::<4>)),
     def("h6_m", "m/rad", Mo, true, "pitch of harmonic screw 6", F(pitch::<5>)),
+    def(
+        "damping_scale_req",
+        "–",
+        De,
+        true,
+        "the least factor on every leg's damping (joints unchanged) that over-damps this pose, by Duffin's condition; `ξ_req/ξ` for proportional damping (null at a singular pose)",
+        F(|r| r.analysis()?.damping_scale_req),
+    ),
 ];
 
 /// A column of a map: an index into [`COLUMNS`] (only valid ones exist).
@@ -321,6 +354,8 @@ impl Column {
     pub const OVERDAMPED: Column = Column(15);
     /// `xi_req_s`.
     pub const XI_REQ: Column = Column(16);
+    /// `damping_scale_req`.
+    pub const DAMPING_SCALE_REQ: Column = Column(47);
 
     /// The grid coordinate column `i` (`x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg`, `i < 6`).
     pub fn coordinate(i: usize) -> Option<Column> {
@@ -385,6 +420,11 @@ impl Column {
         self.def().read
     }
 
+    /// A leg's stiffness, `k1_n_per_m … k6_n_per_m` (the `legs` group's computed columns).
+    pub fn is_leg_stiffness(self) -> bool {
+        (23..29).contains(&self.0)
+    }
+
     /// A grid coordinate (`x_m … yaw_deg`): values the grid repeats, not computed.
     pub fn is_coordinate(self) -> bool {
         matches!(self.def().read, Read::Coordinate(_))
@@ -408,6 +448,7 @@ pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
             "default" => Some(Group::Default),
             "legs" => Some(Group::Legs),
             "modes" => Some(Group::Modes),
+            "design" => Some(Group::Design),
             _ => None,
         };
         if item == "all" {
@@ -420,7 +461,7 @@ pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
             return Err(Error::invalid(
                 "columns",
                 format!("{item:?}"),
-                "unknown column; give default, legs, modes, all, or column names such as l1_m, f3_hz, zeta2, h6_m",
+                "unknown column; give default, legs, modes, design, all, or column names such as l1_m, k1_n_per_m, f3_hz, zeta2, h6_m, damping_scale_req",
             ));
         }
     }
@@ -454,6 +495,7 @@ mod tests {
                 "deg" => "_deg",
                 "Hz" => "_hz",
                 "1/s" => "_per_s",
+                "N/m" => "_n_per_m",
                 "s" => "_s",
                 _ => "",
             };
@@ -465,7 +507,7 @@ mod tests {
     fn a_selection_is_what_it_names_and_parse_adds_the_default_columns() {
         let names = |cs: Vec<Column>| cs.into_iter().map(Column::name).collect::<Vec<_>>();
         assert_eq!(names(select_columns("f2_hz, legs,l3_m,pose_id").unwrap())[..2], ["pose_id", "l1_m"]);
-        assert_eq!(select_columns("f2_hz, legs,l3_m").unwrap().len(), 7);
+        assert_eq!(select_columns("f2_hz, legs,l3_m").unwrap().len(), 13);
         assert_eq!(names(select_columns("zeta_min,,x_m").unwrap()), ["x_m", "zeta_min"]);
         assert_eq!(select_columns("default").unwrap(), Column::group(Group::Default).collect::<Vec<_>>());
         assert_eq!(select_columns("all").unwrap(), Column::all());
@@ -502,6 +544,7 @@ mod tests {
             (Column::MARGIN, "margin"),
             (Column::OVERDAMPED, "overdamped"),
             (Column::XI_REQ, "xi_req_s"),
+            (Column::DAMPING_SCALE_REQ, "damping_scale_req"),
         ];
         for (c, n) in pairs {
             assert_eq!(c.name(), n);
@@ -510,6 +553,8 @@ mod tests {
         assert_eq!(coords, ["x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg"]);
         assert!((0..6).filter_map(Column::coordinate).all(Column::is_coordinate));
         assert_eq!(Column::every().filter(|c| c.is_coordinate()).count(), 6);
+        let k: Vec<&str> = Column::every().filter(|c| c.is_leg_stiffness()).map(Column::name).collect();
+        assert_eq!(k, ["k1_n_per_m", "k2_n_per_m", "k3_n_per_m", "k4_n_per_m", "k5_n_per_m", "k6_n_per_m"]);
         let default: Vec<Column> = Column::group(Group::Pose).chain(Column::group(Group::Default)).collect();
         assert_eq!(default, DEFAULT_COLUMNS);
     }

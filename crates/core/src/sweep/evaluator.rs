@@ -56,6 +56,10 @@ pub struct Evaluator {
     platform: Platform,
     frame: FrameChoice,
     kernel: Option<Kernel>,
+    /// Fill [`RowValues::leg_stiffness`] (the `k` columns of the `legs` group).
+    leg_stiffness: bool,
+    /// Fill [`RowValues::damping_scale_req`] (the `design` group).
+    design: bool,
 }
 
 impl Evaluator {
@@ -64,13 +68,15 @@ impl Evaluator {
     pub fn new(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
         let needs_modes = columns.iter().any(|c| c.group_of() == Group::Modes);
         let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
-        Evaluator { platform, frame, kernel }
+        let leg_stiffness = columns.iter().any(|c| c.is_leg_stiffness());
+        let design = columns.contains(&Column::DAMPING_SCALE_REQ);
+        Evaluator { platform, frame, kernel, leg_stiffness, design }
     }
 
     /// The reference evaluator: the full analysis ([`Platform::analyze`]) at every pose,
     /// every column filled — what the fast kernel is tested against, several times slower.
     pub fn reference(platform: Platform, frame: FrameChoice) -> Self {
-        Evaluator { platform, frame, kernel: None }
+        Evaluator { platform, frame, kernel: None, leg_stiffness: true, design: true }
     }
 
     /// The platform.
@@ -115,7 +121,9 @@ impl Evaluator {
 
     fn row(&self, pose_id: u64, coordinates: [f64; 6], pose: &Pose) -> Result<Row> {
         if let Some(kernel) = &self.kernel {
-            return Driver { platform: &self.platform, kernel }.row(pose_id, coordinates, pose);
+            let mut row = Driver { platform: &self.platform, kernel }.row(pose_id, coordinates, pose)?;
+            self.finish_fast(std::slice::from_mut(&mut row));
+            return Ok(row);
         }
         let (_, lengths, reachable) = locate_lanes(pulp::Scalar::new(), &self.platform, &[*pose; MAX_LANES]);
         let row = Row {
@@ -128,7 +136,40 @@ impl Evaluator {
         if !row.reachable {
             return Ok(row);
         }
-        Ok(Row { values: Some(row_values(&self.platform.analyze(pose, self.frame)?)), ..row })
+        let analysis = self.platform.analyze(pose, self.frame)?;
+        let mut values = row_values(&analysis);
+        if self.leg_stiffness {
+            values.leg_stiffness = Some(Box::new(analysis.leg_stiffness));
+        }
+        if self.design {
+            values.damping_scale_req = analysis.damping_scale_req()?;
+        }
+        Ok(Row { values: Some(values), ..row })
+    }
+
+    /// The columns the fast kernel leaves to the evaluator, in rows it made: the legs'
+    /// (constant) stiffness, and the damping design in closed form (the fast kernel serves
+    /// ideal legs with proportional damping only: `D_legs = ξK`, so the factor is
+    /// `ξ_req/ξ`; the full analysis's general search agrees, a test).
+    fn finish_fast(&self, rows: &mut [Row]) {
+        if !self.leg_stiffness && !self.design {
+            return;
+        }
+        let xi = self.platform.proportional_xi();
+        for row in rows {
+            let lengths = row.leg_lengths;
+            if let Some(v) = &mut row.values {
+                if self.leg_stiffness {
+                    v.leg_stiffness = Some(Box::new(self.platform.legs.stiffness_at(&lengths)));
+                }
+                if self.design {
+                    v.damping_scale_req = match (v.xi_req_s, xi) {
+                        (Some(req), Some(xi)) if xi > 0.0 => Some(req / xi),
+                        _ => None,
+                    };
+                }
+            }
+        }
     }
 
     fn check_ids(grid: &Grid, ids: &Range<u64>) -> Result<()> {
@@ -171,7 +212,9 @@ impl Evaluator {
             None => ids.clone().try_for_each(|id| self.evaluate_id(grid, id).map(|row| out.push(row))),
             Some(kernel) => {
                 out.resize(before + (ids.end - ids.start) as usize, placeholder_row());
-                Driver { platform: &self.platform, kernel }.grid_rows(grid, ids, &mut out[before..])
+                let done = Driver { platform: &self.platform, kernel }.grid_rows(grid, ids, &mut out[before..]);
+                self.finish_fast(&mut out[before..]);
+                done
             }
         };
         if done.is_err() {
@@ -192,7 +235,9 @@ impl Evaluator {
             None => coordinates.iter().zip(first_id..).try_for_each(|(c, id)| one(id, c).map(|row| out.push(row))),
             Some(kernel) => {
                 out.resize(before + coordinates.len(), placeholder_row());
-                Driver { platform: &self.platform, kernel }.table_rows(first_id, coordinates, &mut out[before..])
+                let done = Driver { platform: &self.platform, kernel }.table_rows(first_id, coordinates, &mut out[before..]);
+                self.finish_fast(&mut out[before..]);
+                done
             }
         };
         if done.is_err() {
@@ -224,6 +269,8 @@ pub(crate) fn row_values(a: &Analysis) -> RowValues {
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_req_s,
         modes: Some(Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })),
+        leg_stiffness: None,
+        damping_scale_req: None,
     }
 }
 

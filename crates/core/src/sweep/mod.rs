@@ -15,4 +15,4 @@ pub use columns::{
 pub use evaluator::{Evaluator, PIECE_POSES, WINDOW_POSES, pieces};
 pub use grid::{Axis, Grid, Shard};
 pub use metadata::{PREFIX as METADATA_PREFIX, Source, metadata};
-pub use summary::{Extreme, Summary, Verdict, fmt_pose};
+pub use summary::{DampingBasis, DesignedDamping, Extreme, Summary, Verdict, fmt_pose};

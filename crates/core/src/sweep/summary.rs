@@ -46,6 +46,42 @@ pub struct Summary {
     pub min_margin: Option<Extreme>,
     /// The largest `xi_req_s` over reachable non-singular poses.
     pub max_xi_req: Option<Extreme>,
+    /// The largest `damping_scale_req` over reachable non-singular poses, when the map has
+    /// the `design` column.
+    pub max_damping_scale: Option<Extreme>,
+}
+
+/// The platform's legs as a summary states its damping advice: `δ = ξ_req·k` needs constant
+/// stiffnesses, the design factor times the legs' damping needs constant dampings (or `ξ`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct DampingBasis {
+    /// Each leg's constant stiffness, N/m (`None` for `k(L)`).
+    pub stiffness: Option<[f64; 6]>,
+    /// Each leg's constant damping δ, N s/m (`None` when given as `ξ`).
+    pub damping: Option<[f64; 6]>,
+    /// The legs' `ξ` when their damping is given so (`δᵢ = ξ·kᵢ(L)`), s.
+    pub leg_xi: Option<f64>,
+    /// The platform's `ξ` when its damping is proportional, `D = ξK`, s.
+    pub xi: Option<f64>,
+}
+
+impl DampingBasis {
+    /// The basis of a platform.
+    pub fn of(platform: &crate::Platform) -> Self {
+        let legs = platform.legs();
+        DampingBasis {
+            stiffness: legs.stiffness().copied(),
+            damping: legs.damping().copied(),
+            leg_xi: legs.xi(),
+            xi: platform.proportional_xi(),
+        }
+    }
+
+    /// A basis from its parts (e.g. read back from a pickled summary).
+    pub fn new(stiffness: Option<[f64; 6]>, damping: Option<[f64; 6]>, leg_xi: Option<f64>, xi: Option<f64>) -> Self {
+        DampingBasis { stiffness, damping, leg_xi, xi }
+    }
 }
 
 /// The summary's view of a reachable pose.
@@ -102,6 +138,11 @@ impl Summary {
 
     /// Account for one row.
     pub fn add(&mut self, row: &Row) {
+        if row.reachable
+            && let Some(x) = float(row.value(Column::DAMPING_SCALE_REQ))
+        {
+            self.add_damping_scale(row.pose_id, row.coordinates_deg, x);
+        }
         self.add_cells(
             row.pose_id,
             row.coordinates_deg,
@@ -157,6 +198,12 @@ impl Summary {
         }
     }
 
+    /// Account for the `damping_scale_req` of one reachable pose (a map with the `design`
+    /// column): before or after [`Summary::add_cells`] of the same pose, in pose-id order.
+    pub fn add_damping_scale(&mut self, pose_id: u64, coordinates: [f64; 6], value: f64) {
+        keep(&mut self.max_damping_scale, value, pose_id, coordinates, |a, b| a > b);
+    }
+
     /// Account for a window of rows (in pose-id order).
     pub fn add_all(&mut self, rows: &[Row]) {
         for r in rows {
@@ -178,17 +225,34 @@ impl Summary {
         if let Some(x) = later.max_xi_req {
             keep(&mut self.max_xi_req, x.value, x.pose_id, x.coordinates_deg, |a, b| a > b);
         }
+        if let Some(x) = later.max_damping_scale {
+            keep(&mut self.max_damping_scale, x.value, x.pose_id, x.coordinates_deg, |a, b| a > b);
+        }
     }
 
-    /// The leg damping `δ = ξ·k` (N s/m) of the largest `ξ` required, for legs of
-    /// `stiffness` (N/m): what over-damps every non-singular reachable pose.
-    pub fn leg_damping(&self, stiffness: &[f64; 6]) -> Option<[f64; 6]> {
-        self.max_xi_req.map(|x| stiffness.map(|k| x.value * k))
+    /// The leg damping `δ = ξ·k` (N s/m) of the largest `ξ` required, for legs of constant
+    /// stiffness (the basis's): what over-damps every non-singular reachable pose.
+    pub fn leg_damping(&self, basis: &DampingBasis) -> Option<[f64; 6]> {
+        let k = basis.stiffness?;
+        self.max_xi_req.map(|x| k.map(|k| x.value * k))
     }
 
-    /// The report: a few lines for a person. `stiffness` is each leg's `k` (N/m), `xi` the
-    /// platform's `ξ = δ/k` when proportional; with `elapsed`, a last line of time and rate.
-    pub fn report(&self, stiffness: &[f64; 6], xi: Option<f64>, elapsed: Option<Duration>) -> String {
+    /// The damping design over the map: the largest `damping_scale_req` times the legs'
+    /// damping, as constant dampings `δᵢ` (N s/m) or as `ξ` (s) when the legs' damping is
+    /// given so.
+    pub fn designed_damping(&self, basis: &DampingBasis) -> Option<DesignedDamping> {
+        let s = self.max_damping_scale?.value;
+        match (basis.damping, basis.leg_xi) {
+            (Some(d), _) => Some(DesignedDamping::Delta(d.map(|d| s * d))),
+            (None, Some(xi)) => Some(DesignedDamping::Xi(s * xi)),
+            (None, None) => None,
+        }
+    }
+
+    /// The report: a few lines for a person, the damping advice in the platform's terms
+    /// (`basis`); with `elapsed`, a last line of time and rate.
+    pub fn report(&self, basis: &DampingBasis, elapsed: Option<Duration>) -> String {
+        let xi = basis.xi;
         let pct = |n: u64, of: u64| if of == 0 { 0.0 } else { 100.0 * n as f64 / of as f64 };
         let mut s = String::new();
         let _ = writeln!(
@@ -220,7 +284,7 @@ impl Summary {
                 fmt_pose(&c)
             );
         }
-        if let (Some(x), Some(delta)) = (self.max_xi_req, self.leg_damping(stiffness)) {
+        if let (Some(x), Some(delta)) = (self.max_xi_req, self.leg_damping(basis)) {
             let deltas: Vec<String> = delta.iter().map(|d| format!("{d:.4e}")).collect();
             let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
             let _ = writeln!(
@@ -235,6 +299,23 @@ impl Summary {
                 let ratio = xi / x.value;
                 let _ = writeln!(s, "  the platform has xi = {xi:.6e} s ({ratio:.3} x the required)");
             }
+        }
+        if let (Some(x), Some(design)) = (self.max_damping_scale, self.designed_damping(basis)) {
+            let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
+            let what = match design {
+                DesignedDamping::Delta(d) => {
+                    let d: Vec<String> = d.iter().map(|d| format!("{d:.4e}")).collect();
+                    format!("leg damping delta = [{}] N s/m", d.join(", "))
+                }
+                DesignedDamping::Xi(xi) => format!("legs.xi = {xi:.6e} s"),
+            };
+            let _ = writeln!(
+                s,
+                "damping design: {:.6} x the legs' damping over-damps {scope} (worst at pose {}: {}), i.e. {what}",
+                x.value,
+                x.pose_id,
+                fmt_pose(&x.coordinates_deg),
+            );
         }
         if let Some(elapsed) = elapsed {
             let secs = elapsed.as_secs_f64();
@@ -251,9 +332,13 @@ impl Summary {
     /// `min_margin` and `max_xi_req_s` (each `null` or a pose: `pose_id`, `pose` in the
     /// `--pose` syntax, `coordinates` in m and deg; the last two with their `value`, the margin
     /// with its `verdict`, `over-damped` or `oscillates`); `leg_damping_n_s_per_m` (`δ = ξ·k`
-    /// per leg, for `stiffness`), `platform_xi_s` (`xi`, `null` unless proportional) and
-    /// `xi_ratio` (the platform's ξ over the required).
-    pub fn to_json(&self, stiffness: &[f64; 6], xi: Option<f64>) -> Json {
+    /// per leg, `null` unless the legs' stiffness is constant), `platform_xi_s` (`null`
+    /// unless proportional), `xi_ratio` (the platform's ξ over the required), and the
+    /// damping design: `max_damping_scale_req` (a pose with its `value`, `null` without the
+    /// `design` column), `designed_leg_damping_n_s_per_m` and `designed_leg_xi_s` (the
+    /// factor times the legs' δ or ξ; `null` when not applicable).
+    pub fn to_json(&self, basis: &DampingBasis) -> Json {
+        let xi = basis.xi;
         let pose = |pose_id: u64, c: &[f64; 6]| json!({"pose_id": pose_id, "pose": fmt_pose(c), "coordinates": c});
         let extreme = |e: Option<Extreme>| {
             e.map_or(Json::Null, |e| {
@@ -274,11 +359,29 @@ impl Summary {
             "first_singular": self.first_singular.map_or(Json::Null, |(id, c)| pose(id, &c)),
             "min_margin": min_margin,
             "max_xi_req_s": extreme(self.max_xi_req),
-            "leg_damping_n_s_per_m": self.leg_damping(stiffness),
+            "leg_damping_n_s_per_m": self.leg_damping(basis),
             "platform_xi_s": xi,
             "xi_ratio": xi.zip(self.max_xi_req).map(|(xi, x)| xi / x.value),
+            "max_damping_scale_req": extreme(self.max_damping_scale),
+            "designed_leg_damping_n_s_per_m": match self.designed_damping(basis) {
+                Some(DesignedDamping::Delta(d)) => json!(d),
+                _ => Json::Null,
+            },
+            "designed_leg_xi_s": match self.designed_damping(basis) {
+                Some(DesignedDamping::Xi(x)) => json!(x),
+                _ => Json::Null,
+            },
         })
     }
+}
+
+/// The legs' damping that over-damps every non-singular reachable pose of a map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DesignedDamping {
+    /// Constant dampings `δᵢ`, N s/m.
+    Delta([f64; 6]),
+    /// `ξ`, s (`δᵢ = ξ·kᵢ(L)`).
+    Xi(f64),
 }
 
 /// The verdict on a margin: `over-damped` when positive.
@@ -319,7 +422,8 @@ mod tests {
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (5, 3, 2, 0));
         assert_eq!(s.min_margin.map(|m| (m.value, m.pose_id)), Some((-0.2, 2)));
         assert_eq!(s.max_xi_req.map(|m| (m.value, m.pose_id)), Some((0.005, 2)));
-        let text = s.report(&[2.0e7; 6], Some(0.004), Some(Duration::from_secs(2)));
+        let basis = DampingBasis::new(Some([2.0e7; 6]), Some([8.0e4; 6]), None, Some(0.004));
+        let text = s.report(&basis, Some(Duration::from_secs(2)));
         assert!(text.contains("5 poses: 3 reachable (60.0 %), 2 of them over-damped (66.7 % of reachable)"), "{text}");
         assert!(text.contains("smallest margin -0.2000 (oscillates) at pose 2: x=2,y=0,z=0.6"), "{text}");
         // δ = ξ·k = 0.005 s · 2e7 N/m = 1e5 N s/m
@@ -338,8 +442,9 @@ mod tests {
         add(&mut s, 2, Some((false, false, Some(-0.125), Some(0.0045))));
         add(&mut s, 3, Some((true, false, Some(-3.0), None)));
         let k = [2.0e7, 2.0e7, 2.0e7, 3.0e7, 3.0e7, 3.0e7];
-        let j = s.to_json(&k, Some(0.004));
-        let text = s.report(&k, Some(0.004), None);
+        let basis = DampingBasis::new(Some(k), None, None, Some(0.004));
+        let j = s.to_json(&basis);
+        let text = s.report(&basis, None);
         assert_eq!((j["poses"].as_u64(), j["reachable"].as_u64()), (Some(4), Some(3)));
         assert_eq!((j["overdamped"].as_u64(), j["singular"].as_u64()), (Some(1), Some(1)));
         assert!(
@@ -363,12 +468,47 @@ mod tests {
         assert_eq!(j["platform_xi_s"], 0.004);
         assert!((j["xi_ratio"].as_f64().unwrap() - 0.004 / 0.0045).abs() < 1e-15);
         assert!(text.contains("(0.889 x the required)"), "{text}");
-        let empty = Summary::default().to_json(&k, None);
-        for key in
-            ["first_singular", "min_margin", "max_xi_req_s", "leg_damping_n_s_per_m", "platform_xi_s", "xi_ratio"]
-        {
+        let empty = Summary::default().to_json(&DampingBasis::new(Some(k), None, None, None));
+        for key in [
+            "first_singular",
+            "min_margin",
+            "max_xi_req_s",
+            "leg_damping_n_s_per_m",
+            "platform_xi_s",
+            "xi_ratio",
+            "max_damping_scale_req",
+            "designed_leg_damping_n_s_per_m",
+            "designed_leg_xi_s",
+        ] {
             assert!(empty[key].is_null(), "{key}: {empty}");
         }
+    }
+
+    /// The design factor's extreme keeps the largest (ties: the lower id), merges like the
+    /// rest, and is stated as δ or as ξ, whichever the legs have: `2.5 × [8e4, 9e4, …]`.
+    #[test]
+    fn the_damping_design_is_the_largest_factor_times_the_legs_damping() {
+        let mut a = Summary::default();
+        let mut b = Summary::default();
+        for (id, x) in [(0u64, 1.5), (1, 2.5), (2, 2.5), (3, 0.5)] {
+            let s = if id < 2 { &mut a } else { &mut b };
+            add(s, id, Some((false, x < 1.0, None, Some(0.004))));
+            s.add_damping_scale(id, [id as f64, 0.0, 0.6, 0.0, 0.0, 0.0], x);
+        }
+        a.merge(&b);
+        assert_eq!(a.max_damping_scale.map(|e| (e.value, e.pose_id)), Some((2.5, 1)));
+        let d = [8.0e4, 9.0e4, 8.0e4, 9.0e4, 8.0e4, 9.0e4];
+        let delta = DampingBasis::new(Some([2.0e7; 6]), Some(d), None, None);
+        assert_eq!(a.designed_damping(&delta), Some(DesignedDamping::Delta(d.map(|d| 2.5 * d))));
+        let text = a.report(&delta, None);
+        assert!(text.contains("damping design: 2.500000 x the legs' damping over-damps every reachable pose (worst at pose 1: x=1,"), "{text}");
+        assert!(text.contains("delta = [2.0000e5, 2.2500e5, 2.0000e5"), "{text}");
+        let xi = DampingBasis::new(None, None, Some(0.004), Some(0.004));
+        assert_eq!(a.designed_damping(&xi), Some(DesignedDamping::Xi(0.01)));
+        let j = a.to_json(&xi);
+        assert_eq!(j["designed_leg_xi_s"], 0.01);
+        assert!(j["designed_leg_damping_n_s_per_m"].is_null() && j["leg_damping_n_s_per_m"].is_null(), "{j}");
+        assert_eq!(j["max_damping_scale_req"]["pose_id"], 1);
     }
 
     #[test]
@@ -377,7 +517,7 @@ mod tests {
         add(&mut s, 0, Some((true, false, Some(-4.0), None)));
         add(&mut s, 1, Some((false, false, Some(-1.0), Some(0.01))));
         assert_eq!(s.singular, 1);
-        let text = s.report(&[1.0; 6], None, Some(Duration::from_secs(1)));
+        let text = s.report(&DampingBasis::new(Some([1.0; 6]), None, None, None), Some(Duration::from_secs(1)));
         assert!(text.contains("no finite damping over-damps them"), "{text}");
         assert!(text.contains("every non-singular reachable pose"), "{text}");
     }
@@ -386,7 +526,7 @@ mod tests {
     fn non_proportional_damping_has_no_margin() {
         let mut s = Summary::default();
         add(&mut s, 0, Some((false, true, None, Some(0.002))));
-        let text = s.report(&[1.0; 6], None, Some(Duration::ZERO));
+        let text = s.report(&DampingBasis::new(Some([1.0; 6]), None, None, None), Some(Duration::ZERO));
         assert!(text.contains("not proportional"), "{text}");
         assert!(text.contains("0 poses/s"), "{text}");
     }
