@@ -67,6 +67,7 @@ impl Driver<'_> {
         if !row.reachable {
             return Ok(row);
         }
+        self.kernel.check(&lengths[0])?;
         Ok(Row { values: Some(row_values(&self.kernel.evaluate(&located, pose)?)), ..row })
     }
 
@@ -129,7 +130,10 @@ impl Driver<'_> {
     /// One step of the lanes: lane `j` (where `valid[j]`) is pose `poses[j]` of id and
     /// coordinates `which[j]`, warm-started from `chains[j]` (then appended to it, or the
     /// chain emptied where the pose is unreachable). The row of an id `≥ base` is filled in
-    /// `rows[id − base]`.
+    /// `rows[id − base]`. A reachable pose where the model is not defined
+    /// ([`Kernel::check`]) is the reference's error if its id is `≥ base`; before `base`
+    /// (a block's pose evaluated for the chain only) it empties the chain, as a pose that
+    /// is not one does ([`Driver::blocks`]), since the reference never evaluates it.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn step<S: pulp::Simd>(
@@ -154,6 +158,14 @@ impl Driver<'_> {
         let mut starts = [[f64::NAN; 3]; MAX_LANES];
         for j in (0..MAX_LANES).filter(|&j| valid[j]) {
             live[j] = reachable[j];
+            if live[j]
+                && let Err(e) = self.kernel.check(&lengths[j])
+            {
+                if which[j].0 >= base {
+                    return Err(e);
+                }
+                live[j] = false;
+            }
             if live[j] {
                 starts[j] = chains[j].starts();
             } else {

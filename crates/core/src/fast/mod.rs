@@ -10,10 +10,21 @@
 //! - `extreme`: their extreme eigenvalues (Laguerre from outside the spectrum), in lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
 //!
+//! What it serves: proportional damping `D = ξK` at every pose with free joints
+//! ([`Platform::proportional_xi`], [`crate::Joints::is_free`]) — the paper's ideal legs,
+//! and also massive legs (`[legs.mass]`) and a cylinder's `k(L)` (`[legs.actuator]`) with
+//! `legs.xi`, which keep `D = ξK`.
+//!
 //! What it exploits:
-//! - In the `com` frame (origin at the centre of mass, principal axes) `N = diag(d)` and
-//!   the platform joints are constants; only the base joints move (the paper's §8 remark).
-//! - `K s = μ² N s` becomes the symmetric `A = D^{-1/2} K D^{-1/2}`, no Cholesky.
+//! - In the `com` frame (origin at the centre of mass, principal axes) the payload's `N` is
+//!   `diag(d)` and the platform joints are constants; only the base joints move (the paper's
+//!   §8 remark).
+//! - Massless legs: `K s = μ² N s` becomes the symmetric `A = D^{-1/2} K D^{-1/2}`, no
+//!   Cholesky. Massive legs add `βᵢ(L)·Pᵢ + (αᵢ − βᵢ) wᵢwᵢᵀ` to `N` ([`Bodies`]), `Pᵢ` the
+//!   constant unit point mass at the platform joint and `wᵢ` the leg's unit wrench (`K`'s):
+//!   then `A = L⁻¹ K L⁻ᵀ` from the Cholesky factor `N = LLᵀ`, per lane ([`congruence`]).
+//! - `k(L)` of a cylinder per lane from the lane's leg lengths ([`Fluid`]); `δ` is never
+//!   needed, only `ξ`.
 //! - The default columns need only `μ_min`, `μ_max` and the least eigenvalue of
 //!   `ξ²K − 4N`: extreme eigenvalues (`extreme::kernel_extremes_warm`) instead of full
 //!   solves. With proportional damping the decay rate of a mode rises with μ until
@@ -42,8 +53,9 @@ use crate::analysis::modes::proportional_pair;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
 use crate::math::{Mat6, Vec3};
-use crate::platform::{Payload, Platform};
+use crate::platform::{Actuator, LegMass, LegStiffness, Payload, Platform};
 use crate::pose::Pose;
+use crate::screw::skew;
 use extreme::kernel_lanes;
 pub(crate) use lanes::Isa;
 use lanes::{F, M, MAX_LANES};
@@ -114,12 +126,15 @@ impl Chain {
 #[derive(Clone, Debug)]
 pub(crate) struct Kernel {
     xi: f64,
-    k: [f64; 6],
+    /// The legs' axial stiffness: constant, or `k(L)` per lane.
+    k: LegK,
+    /// The legs' bodies (`None`: massless legs, `N = diag(d)` in the com frame).
+    bodies: Option<Bodies>,
     /// Platform joints relative to the centre of mass, in principal axes.
     b_com: [Vec3; 6],
-    /// `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
+    /// The payload's `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
     d: [f64; 6],
-    /// `1/√(dᵣd꜀)`: `A = D^{-1/2} K D^{-1/2}` entry by entry.
+    /// `1/√(dᵣd꜀)`: `A = D^{-1/2} K D^{-1/2}` entry by entry (massless legs).
     inv_sqrt_dd: [[f64; 6]; 6],
     frame: FrameChoice,
     payload: Payload,
@@ -138,13 +153,18 @@ pub(crate) struct Located<S: Simd> {
 }
 
 impl Kernel {
-    /// `None` unless the damping is proportional (the closed form needs `D = ξK`).
+    /// `None` unless the damping is proportional (the closed form needs `D = ξK`) and the
+    /// joints are free (their terms are not the legs' wrenches).
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
         let xi = p.proportional_xi()?;
-        let k = *p.legs.stiffness()?;
-        if !p.is_ideal() {
+        if !p.joints.is_free() {
             return None;
         }
+        let k = match p.legs.stiffness_model() {
+            LegStiffness::Constant(k) => LegK::Constant(*k),
+            // `Legs` with an actuator always have both ends of the stroke
+            LegStiffness::Actuator(a) => LegK::Fluid(Fluid::new(a, p.legs.length_min?, p.legs.length_max?)),
+        };
         let pa = p.payload.principal_axes();
         let cp = p.payload.com();
         let b_com = p.platform_joints.map(|b| pa.inverse() * (b - cp));
@@ -155,6 +175,7 @@ impl Kernel {
         Some(Kernel {
             xi,
             k,
+            bodies: p.legs.mass().filter(|m| !m.is_zero()).map(|m| Bodies::new(m, &b_com)),
             b_com,
             d,
             inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),
@@ -164,7 +185,18 @@ impl Kernel {
         })
     }
 
-    /// Default values at a reachable pose located in lane 0 (cold: no warm start).
+    /// Whether the model is defined at a reachable pose whose legs have these lengths: the
+    /// reference's error ([`Platform::base_model`]) where a leg's body has its centre
+    /// beyond the leg. The driver checks every pose before it makes it a live lane.
+    pub(crate) fn check(&self, lengths: &[f64; 6]) -> Result<()> {
+        match &self.bodies {
+            Some(b) => b.mass.check_within(lengths),
+            None => Ok(()),
+        }
+    }
+
+    /// Default values at a reachable pose located in lane 0 (cold: no warm start), where
+    /// the model is defined ([`Kernel::check`]).
     pub(crate) fn evaluate(&self, located: &Located<Scalar>, pose: &Pose) -> Result<DefaultValues> {
         let mut out = [(DefaultValues::default(), [0.0; 3]); MAX_LANES];
         let live = std::array::from_fn(|j| j == 0);
@@ -184,9 +216,10 @@ impl Kernel {
         Ok(Some(inv * target.twist_to_base()))
     }
 
-    /// The default values of the `live` lanes of `located` (reachable poses; the other
-    /// lanes are computed and discarded) into `out`: the iterations of lane `j`
-    /// warm-started from `starts[j]` (NaN: cold, see [`Chain`]); with each, the raw
+    /// The default values of the `live` lanes of `located` (reachable poses where the model
+    /// is defined, [`Kernel::check`]; the other lanes are computed and discarded, whatever
+    /// they hold: a `k(L)` out of the stroke, a zero-length leg) into `out`: the iterations
+    /// of lane `j` warm-started from `starts[j]` (NaN: cold, see [`Chain`]); with each, the raw
     /// extremes `[λ_min(A), λ_max(A), λ_min(M)]` for the chain. `poses` are needed for
     /// another frame than com only. Every lane's values are the same bits whatever `S` and
     /// the other lanes are.
@@ -221,8 +254,11 @@ impl Kernel {
             }
         }
         // K in the com frame, lower triangle, from wrenches (b' × u; u): b' = Pᵀ(b − c) the
-        // platform joint from the centre of mass, u = Fᵀ l/|l| the leg's unit vector
+        // platform joint from the centre of mass, u = Fᵀ l/|l| the leg's unit vector; with
+        // massive legs, the legs' part of N from the same wrenches
+        let ks = self.k.lanes(s, &located.lengths);
         let mut k: Lower<S> = [[zero; 6]; 6];
+        let mut n: Lower<S> = [[zero; 6]; 6];
         for (i, l) in located.legs.iter().enumerate() {
             let b = self.b_com[i];
             let inv = F::splat(s, 1.0) / located.lengths[i];
@@ -232,21 +268,36 @@ impl Kernel {
             }
             let w = [u[2] * b.y - u[1] * b.z, u[0] * b.z - u[2] * b.x, u[1] * b.x - u[0] * b.y, u[0], u[1], u[2]];
             for r in 0..6 {
-                let kw = w[r] * self.k[i];
+                let kw = w[r] * ks[i];
                 for c in 0..=r {
                     k[r][c] = k[r][c] + kw * w[c];
                 }
+            }
+            if let Some(bodies) = &self.bodies {
+                bodies.add_leg(s, i, inv, &w, &mut n);
             }
         }
         let mut a: Lower<S> = [[zero; 6]; 6];
         let mut m: Lower<S> = [[zero; 6]; 6];
         let xi2 = self.xi * self.xi;
-        for r in 0..6 {
-            for c in 0..=r {
-                a[r][c] = k[r][c] * self.inv_sqrt_dd[r][c];
-                m[r][c] = k[r][c] * xi2;
+        if self.bodies.is_some() {
+            for r in 0..6 {
+                n[r][r] = n[r][r] + self.d[r];
             }
-            m[r][r] = m[r][r] - 4.0 * self.d[r];
+            a = congruence(s, &k, &n);
+            for r in 0..6 {
+                for c in 0..=r {
+                    m[r][c] = k[r][c] * xi2 - n[r][c] * 4.0;
+                }
+            }
+        } else {
+            for r in 0..6 {
+                for c in 0..=r {
+                    a[r][c] = k[r][c] * self.inv_sqrt_dd[r][c];
+                    m[r][c] = k[r][c] * xi2;
+                }
+                m[r][r] = m[r][r] - 4.0 * self.d[r];
+            }
         }
         if self.frame != FrameChoice::Com {
             m = transform_lanes(s, &m, &ys);
@@ -283,6 +334,190 @@ impl Kernel {
     }
 }
 
+/// The legs' axial stiffness, per lane.
+#[derive(Clone, Copy, Debug)]
+enum LegK {
+    /// A constant `kᵢ` per leg.
+    Constant([f64; 6]),
+    /// `k(L)` of a cylinder.
+    Fluid(Fluid),
+}
+
+impl LegK {
+    /// Each leg's `kᵢ` in every lane, at the lanes' leg lengths (computed in every lane: a
+    /// lane outside the stroke may get a negative or non-finite `k`, discarded with it).
+    #[inline(always)]
+    fn lanes<S: Simd>(&self, s: S, lengths: &[F<S>; 6]) -> [F<S>; 6] {
+        let mut k = [F::splat(s, 0.0); 6];
+        for i in 0..6 {
+            k[i] = match self {
+                LegK::Constant(k) => F::splat(s, k[i]),
+                LegK::Fluid(f) => f.stiffness(s, lengths[i]),
+            };
+        }
+        k
+    }
+}
+
+/// [`Actuator::stiffness`] on the stroke `[length_min, length_max]`, per lane: the same
+/// operations in the same order, so the same bits as the scalar function (a test).
+#[derive(Clone, Copy, Debug)]
+struct Fluid {
+    bulk_modulus: f64,
+    areas: [f64; 2],
+    /// `[A₁², A₂²]`.
+    squared_areas: [f64; 2],
+    dead_volumes: [f64; 2],
+    length_min: f64,
+    length_max: f64,
+    series_stiffness: Option<f64>,
+}
+
+impl Fluid {
+    fn new(a: &Actuator, length_min: f64, length_max: f64) -> Self {
+        let areas = a.areas();
+        Fluid {
+            bulk_modulus: a.bulk_modulus(),
+            areas,
+            squared_areas: [areas[0] * areas[0], areas[1] * areas[1]],
+            dead_volumes: a.dead_volumes(),
+            length_min,
+            length_max,
+            series_stiffness: a.series_stiffness(),
+        }
+    }
+
+    /// `k(L)` in every lane.
+    #[inline(always)]
+    fn stiffness<S: Simd>(&self, s: S, length: F<S>) -> F<S> {
+        let v1 = F::splat(s, self.dead_volumes[0]) + F::splat(s, self.areas[0]) * (length - self.length_min);
+        let v2 =
+            F::splat(s, self.dead_volumes[1]) + F::splat(s, self.areas[1]) * (F::splat(s, self.length_max) - length);
+        let fluid = F::splat(s, self.bulk_modulus)
+            * (F::splat(s, self.squared_areas[0]) / v1 + F::splat(s, self.squared_areas[1]) / v2);
+        match self.series_stiffness {
+            Some(ks) => fluid * ks / (fluid + ks),
+            None => fluid,
+        }
+    }
+}
+
+/// The legs' bodies in the com frame ([`LegMass`]): leg `i` of length `L` adds
+/// `J_bᵀ M_eff J_b = βᵢ(L)·Pᵢ + (αᵢ − βᵢ) wᵢwᵢᵀ` to `N`, with `Pᵢ = J_bᵀJ_b` the unit point
+/// mass at the platform joint `b'ᵢ` (constant in the com frame), `wᵢ = J_bᵀuᵢ` the leg's
+/// unit wrench, `αᵢ = m₂` and `βᵢ = (m₁r₁² + I₁ + I₂)/L² + m₂(1 − r₂/L)²`.
+#[derive(Clone, Debug)]
+struct Bodies {
+    /// For [`Kernel::check`].
+    mass: LegMass,
+    /// `αᵢ = m₂`.
+    alpha: [f64; 6],
+    /// `m₁r₁² + I₁ + I₂`.
+    transverse: [f64; 6],
+    /// `r₂`.
+    upper_com: [f64; 6],
+    /// `Pᵢ` (lower triangles).
+    point: [[[f64; 6]; 6]; 6],
+}
+
+impl Bodies {
+    fn new(mass: &LegMass, b_com: &[Vec3; 6]) -> Self {
+        let (lo, up) = (mass.lower(), mass.upper());
+        let point = b_com.map(|b| {
+            // [[−[b]×², [b]×], [[b]×ᵀ, I]], as in `LegMass::inertia_base`
+            let bx = skew(&b);
+            let mut p = Mat6::identity();
+            p.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-bx * bx));
+            p.fixed_view_mut::<3, 3>(0, 3).copy_from(&bx);
+            p.fixed_view_mut::<3, 3>(3, 0).copy_from(&bx.transpose());
+            std::array::from_fn(|r| std::array::from_fn(|c| if c <= r { p[(r, c)] } else { 0.0 }))
+        });
+        Bodies {
+            mass: *mass,
+            alpha: *up.mass(),
+            transverse: std::array::from_fn(|i| {
+                lo.mass()[i] * lo.com()[i] * lo.com()[i] + lo.inertia()[i] + up.inertia()[i]
+            }),
+            upper_com: *up.com(),
+            point,
+        }
+    }
+
+    /// Add leg `i`'s `βᵢPᵢ + (αᵢ − βᵢ) wᵢwᵢᵀ` to `n` (lower triangle), `inv_length = 1/L`.
+    /// `Pᵢ`'s structural zeros and ones are skipped (the loops unroll: decided at compile
+    /// time).
+    #[inline(always)]
+    fn add_leg<S: Simd>(&self, s: S, i: usize, inv_length: F<S>, w: &[F<S>; 6], n: &mut Lower<S>) {
+        let t = F::splat(s, 1.0) - inv_length * self.upper_com[i];
+        let beta = inv_length * inv_length * self.transverse[i] + t * t * self.alpha[i];
+        let gamma = F::splat(s, self.alpha[i]) - beta;
+        let p = &self.point[i];
+        for r in 0..6 {
+            let gw = w[r] * gamma;
+            for c in 0..=r {
+                let mut v = n[r][c] + gw * w[c];
+                if r < 3 || (c < 3 && c + 3 != r) {
+                    // the moment block |b|²I − bbᵀ, and [b]×ᵀ off its zero diagonal
+                    v = v + beta * p[r][c];
+                } else if r == c {
+                    // the force block: I
+                    v = v + beta;
+                }
+                n[r][c] = v;
+            }
+        }
+    }
+}
+
+/// `A = L⁻¹ K L⁻ᵀ` for the Cholesky factor `N = LLᵀ`, in every lane (lower triangles):
+/// `K s = μ² N s` as the symmetric `A z = μ² z`, `z = Lᵀs`. Two triangular solves,
+/// `X = L⁻¹K` and `A = L⁻¹Xᵀ`, the second only below the diagonal (the entries above
+/// from the symmetry). A lane whose `N` is not positive definite (a discarded one) gets
+/// NaN, never a panic.
+#[inline(always)]
+fn congruence<S: Simd>(s: S, k: &Lower<S>, n: &Lower<S>) -> Lower<S> {
+    let zero = F::splat(s, 0.0);
+    let mut l: Lower<S> = [[zero; 6]; 6];
+    let mut inv = [zero; 6];
+    for j in 0..6 {
+        let mut d = n[j][j];
+        for q in 0..j {
+            d = d - l[j][q] * l[j][q];
+        }
+        inv[j] = F::splat(s, 1.0) / d.sqrt();
+        for i in j + 1..6 {
+            let mut x = n[i][j];
+            for q in 0..j {
+                x = x - l[i][q] * l[j][q];
+            }
+            l[i][j] = x * inv[j];
+        }
+    }
+    let mut x = [[zero; 6]; 6];
+    for c in 0..6 {
+        for r in 0..6 {
+            let mut v = if c <= r { k[r][c] } else { k[c][r] };
+            for q in 0..r {
+                v = v - l[r][q] * x[q][c];
+            }
+            x[r][c] = v * inv[r];
+        }
+    }
+    let mut a: Lower<S> = [[zero; 6]; 6];
+    for c in 0..6 {
+        for r in c..6 {
+            let mut v = x[c][r];
+            for q in 0..r {
+                // A[q][c], above the diagonal for q < c: A[c][q], found in column q
+                let z = if q < c { a[c][q] } else { a[q][c] };
+                v = v - l[r][q] * z;
+            }
+            a[r][c] = v * inv[r];
+        }
+    }
+    a
+}
+
 /// `Yⱼᵀ Mⱼ Yⱼ` in every lane `j` with a `Y` (scalar: another frame than com is rare).
 fn transform_lanes<S: Simd>(s: S, m: &Lower<S>, ys: &[Option<Mat6>; MAX_LANES]) -> Lower<S> {
     let mut rows: [[[f64; MAX_LANES]; 6]; 6] = m.map(|r| r.map(F::store));
@@ -304,4 +539,79 @@ fn full_extremes(a: &Mat6, m: &Mat6) -> Result<(f64, f64, f64)> {
     let (va, _) = sym_eigen(a, "D^-1/2 K D^-1/2")?;
     let (vm, _) = sym_eigen(m, "ξ²K − 4N")?;
     Ok((va[0], va[5], vm[0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`Fluid::stiffness`] of every length in `lengths`, lane by lane, against
+    /// [`Actuator::stiffness`].
+    struct FluidBits<'a> {
+        fluid: &'a Fluid,
+        actuator: &'a Actuator,
+        lengths: &'a [f64],
+    }
+
+    impl pulp::WithSimd for FluidBits<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, s: S) {
+            let (lo, hi) = (self.fluid.length_min, self.fluid.length_max);
+            for chunk in self.lengths.chunks(F::<S>::LANES) {
+                let mut x = [0.0; MAX_LANES];
+                x[..chunk.len()].copy_from_slice(chunk);
+                let got = self.fluid.stiffness(s, F::load(s, &x)).store();
+                for j in 0..chunk.len() {
+                    let want = self.actuator.stiffness(x[j], lo, hi);
+                    let same = got[j].to_bits() == want.to_bits() || (got[j].is_nan() && want.is_nan());
+                    assert!(same, "k({}) = {} in lanes, {} by Actuator::stiffness", x[j], got[j], want);
+                }
+            }
+        }
+    }
+
+    /// The kernel's `k(L)` is the actuator's, bit for bit, on every instruction set, inside
+    /// the stroke and outside it (where a chamber's volume is negative or zero).
+    #[test]
+    fn fluid_stiffness_in_lanes_is_the_actuators_bit_for_bit() {
+        let lengths: Vec<f64> = (0..=400).map(|i| 0.4 + 0.6 * f64::from(i) / 400.0).chain([0.0, 0.55, 0.85]).collect();
+        for series in [None, Some(1e9)] {
+            let a = Actuator::new(1.5e9, [2.0e-3, 1.2e-3], [2.0e-5, 2.0e-5], series).unwrap();
+            let fluid = Fluid::new(&a, 0.55, 0.85);
+            // a volume exactly zero somewhere outside the stroke: an infinite k
+            let zero = Actuator::new(1.5e9, [2.0e-3, 1.0e-3], [1.0e-4, 1.0e-4], series).unwrap();
+            for (f, a) in [(fluid, a), (Fluid::new(&zero, 0.55, 0.85), zero)] {
+                for isa in [Isa::detect(), Isa::Scalar] {
+                    isa.dispatch(FluidBits { fluid: &f, actuator: &a, lengths: &lengths });
+                }
+            }
+        }
+    }
+
+    /// [`congruence`] is `L⁻¹KL⁻ᵀ` of nalgebra's Cholesky factor.
+    #[test]
+    fn congruence_is_the_cholesky_congruence() {
+        let s = Scalar::new();
+        for seed in 0..20u64 {
+            // xorshift: uniform in [−1, 1)
+            let mut x = 0x2545_f491_4f6c_dd1d_u64 ^ (seed + 1);
+            let mut next = || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            let g = Mat6::from_fn(|_, _| next());
+            let n = g * g.transpose() + Mat6::identity() * 0.1;
+            let h = Mat6::from_fn(|_, _| next());
+            let k = h + h.transpose();
+            let l = n.cholesky().unwrap().l();
+            let li = l.try_inverse().unwrap();
+            let want = li * k * li.transpose();
+            let got =
+                tridiagonal::lane_matrix(&congruence(s, &tridiagonal::lower(s, &k), &tridiagonal::lower(s, &n)), 0);
+            assert!((got - want).abs().max() <= 1e-11 * want.abs().max(), "{got} vs {want}");
+        }
+    }
 }

@@ -48,9 +48,10 @@ pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Ra
 
 /// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
 ///
-/// With proportional damping and no per-mode column requested it uses the fast kernel
-/// (extreme eigenvalues only); otherwise the full analysis ([`Platform::analyze`]). Both
-/// give the same numbers to 1e-10 (a test).
+/// With proportional damping and free joints (massive legs and a cylinder's `k(L)` with
+/// `xi` included) and no per-mode column requested it uses the fast kernel (extreme
+/// eigenvalues only); otherwise the full analysis ([`Platform::analyze`]). Both give the
+/// same numbers to 1e-10 (a test).
 #[derive(Clone, Debug)]
 pub struct Evaluator {
     platform: Platform,
@@ -148,9 +149,10 @@ impl Evaluator {
     }
 
     /// The columns the fast kernel leaves to the evaluator, in rows it made: the legs'
-    /// (constant) stiffness, and the damping design in closed form (the fast kernel serves
-    /// ideal legs with proportional damping only: `D_legs = ξK`, so the factor is
-    /// `ξ_req/ξ`; the full analysis's general search agrees, a test).
+    /// stiffness at the row's lengths, and the damping design in closed form (the fast
+    /// kernel serves proportional damping with free joints only: `D_legs = ξK` and no
+    /// joint friction, so the factor is `ξ_req/ξ`; the full analysis's general search
+    /// agrees, a test).
     fn finish_fast(&self, rows: &mut [Row]) {
         if !self.leg_stiffness && !self.design {
             return;
