@@ -28,7 +28,7 @@ fn compare(p: &Platform, frame: FrameChoice, spec: &str) -> usize {
     reachable
 }
 
-fn same_values(a: &Row, b: &Row, frame: FrameChoice, how: &str) {
+pub(crate) fn same_values(a: &Row, b: &Row, frame: FrameChoice, how: &str) {
     let id = b.pose_id;
     assert_eq!((a.pose_id, a.coordinates_deg, a.leg_lengths), (b.pose_id, b.coordinates_deg, b.leg_lengths));
     assert_eq!(a.reachable, b.reachable);
