@@ -1,6 +1,8 @@
 //! The per-pose kernel for the default columns: the fast kernel (pose by pose, and along
 //! the grid with warm starts) against the full analysis (the baseline, measured in the same
-//! run), and the extreme-eigenvalue routine against nalgebra's full symmetric solver.
+//! run), the fast kernel on real struts (massive legs, a cylinder's `k(L)`) against the
+//! paper's massless legs in the same run, and the extreme-eigenvalue routine against
+//! nalgebra's full symmetric solver.
 
 use std::hint::black_box;
 
@@ -53,5 +55,48 @@ fn per_pose(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, per_pose);
+/// The default platform with the struts of `examples/hydraulic-struts.toml` (free joints,
+/// proportional damping: what the fast kernel serves): its legs' bodies with the default's
+/// constant `k` and `δ`, its cylinder's `k(L)` with `ξ = 0.004 s` (the default's `δ/k`),
+/// and both.
+fn strut_platforms() -> [(&'static str, Platform); 4] {
+    let d = Platform::default();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/hydraulic-struts.toml");
+    let h = Platform::from_path(path).unwrap();
+    let mass = h.legs().mass().copied();
+    let actuator = *h.legs().actuator().unwrap();
+    let fluid_legs = d.legs().with_actuator(actuator).unwrap().with_xi(0.004).unwrap();
+    let massive = d.clone().with_legs(d.legs().with_mass(mass).unwrap()).unwrap();
+    let fluid = d.clone().with_legs(fluid_legs.clone()).unwrap();
+    let both = d.clone().with_legs(fluid_legs.with_mass(mass).unwrap()).unwrap();
+    [
+        ("massless legs, constant k (baseline)", d),
+        ("massive legs, constant k", massive),
+        ("massless legs, k(L) and xi", fluid),
+        ("massive legs, k(L) and xi", both),
+    ]
+}
+
+/// The warm-started sweep of [`GRID`] (what `stewart-sweep` runs) on the struts' platforms,
+/// all on the fast kernel: the rates' ratios to the baseline are the struts' cost.
+fn struts(c: &mut Criterion) {
+    let g = Grid::parse(GRID, Platform::default().home()).unwrap();
+    let mut group = c.benchmark_group("kernel, struts, com frame, warm-started (evaluate_ids)");
+    group.throughput(Throughput::Elements(g.pose_count()));
+    for (name, p) in strut_platforms() {
+        let ev = Evaluator::new(p, FrameChoice::Com, &DEFAULT_COLUMNS);
+        assert!(ev.is_fast(), "{name}: not on the fast kernel");
+        let mut rows = Vec::with_capacity(g.pose_count() as usize);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                rows.clear();
+                ev.evaluate_ids(&g, 0..g.pose_count(), &mut rows).unwrap();
+                black_box(&rows);
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, per_pose, struts);
 criterion_main!(benches);

@@ -1,5 +1,6 @@
 //! Runs the default-column kernel over a grid: a fixed workload for profilers
-//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full]`:
+//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full] [PLATFORM]`
+//! (`PLATFORM` a platform file, the default platform when omitted):
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
 //! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate_id`, `poses` the
 //! same poses cold but in lanes through `Evaluator::evaluate_table_deg` (what Python's
@@ -14,7 +15,10 @@ fn main() -> Result<(), stewart_vib::Error> {
     let mut args = std::env::args().skip(1);
     let spec = args.next().unwrap_or_else(|| "x=-0.1:0.1:20,y=-0.1:0.1:20,yaw=-10:10:25".into());
     let mode = args.next().unwrap_or_else(|| "fast".into());
-    let p = Platform::default();
+    let p = match args.next() {
+        Some(path) => Platform::from_path(path)?,
+        None => Platform::default(),
+    };
     let g = Grid::parse(&spec, p.home())?;
     let ev = match mode.as_str() {
         "fast" | "cold" | "poses" => Evaluator::new(p, FrameChoice::Com, &DEFAULT_COLUMNS),
