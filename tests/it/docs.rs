@@ -40,6 +40,7 @@ fn column_lists_are_the_column_table() {
             ("default columns", &[Group::Default]),
             ("legs columns", &[Group::Legs]),
             ("modes columns", &[Group::Modes]),
+            ("design columns", &[Group::Design]),
         ],
     );
 }

@@ -61,14 +61,26 @@ fn leg(p: &Platform, pose: &Pose, i: usize) -> (Vector3<f64>, f64, Vector3<f64>)
 }
 
 /// The leg's orientation relative to `u0`: the rotation about the base joint that takes
-/// `u0` to `u` without spin (what a universal joint allows, to first order).
+/// `u0` to `u` without spin (what a universal joint allows, to first order), its angle
+/// by `atan2` (an `acos` of the cosine loses half the digits of a small angle).
 fn leg_rotation(u0: &Vector3<f64>, u: &Vector3<f64>) -> Rotation3<f64> {
-    Rotation3::rotation_between(u0, u).unwrap_or_else(Rotation3::identity)
+    let axis = u0.cross(u);
+    let s = axis.norm();
+    if s == 0.0 { Rotation3::identity() } else { Rotation3::new(axis * (s.atan2(u0.dot(u)) / s)) }
+}
+
+/// The rotation vector of `r` (`log`), accurate for small angles: the axis from the
+/// skew-symmetric part, the angle by `atan2`.
+fn log(r: &Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    let v = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let s = v.norm();
+    if s == 0.0 { v } else { v * (s.atan2((m.trace() - 1.0) / 2.0) / s) }
 }
 
 /// The angular velocity of `rot(t)` at `t = 0` (`rot(0) = I`) by central differences.
 fn angular_velocity(plus: &Rotation3<f64>, minus: &Rotation3<f64>, h: f64) -> Vector3<f64> {
-    (plus * minus.inverse()).scaled_axis() / (2.0 * h)
+    log(&(plus * minus.inverse())) / (2.0 * h)
 }
 
 /// The kinetic energy of the legs' bodies moving with the twist `s` (base frame), from their
@@ -130,8 +142,8 @@ fn potential_energy(p: &Platform, pose: &Pose, k_leg: &[f64; 6], s: &Vector6<f64
             let (u0, l0, _) = leg(p, pose, i);
             let (u, l, _) = leg(p, &at, i);
             let q = leg_rotation(&u0, &u);
-            let theta_b = q.scaled_axis().norm_squared();
-            let theta_p = (q.inverse() * platform_rotation).scaled_axis().norm_squared();
+            let theta_b = log(&q).norm_squared();
+            let theta_p = log(&(q.inverse() * platform_rotation)).norm_squared();
             0.5 * k_leg[i] * (l - l0).powi(2)
                 + 0.5 * j.base().stiffness()[i] * theta_b
                 + 0.5 * j.platform().stiffness()[i] * theta_p
@@ -181,7 +193,7 @@ fn dissipation(p: &Platform, pose: &Pose, delta: &[f64; 6], s: &Vector6<f64>) ->
             let rate = (lp - lm) / (2.0 * h);
             let (qp, qm) = (leg_rotation(&u0, &up), leg_rotation(&u0, &um));
             let omega_leg = angular_velocity(&qp, &qm, h);
-            let omega_rel = ((qp.inverse() * rp) * (qm.inverse() * rp.inverse()).inverse()).scaled_axis() / (2.0 * h);
+            let omega_rel = log(&((qp.inverse() * rp) * (qm.inverse() * rp.inverse()).inverse())) / (2.0 * h);
             0.5 * delta[i] * rate * rate
                 + 0.5 * j.base().damping()[i] * omega_leg.norm_squared()
                 + 0.5 * j.platform().damping()[i] * omega_rel.norm_squared()
@@ -246,11 +258,13 @@ fn fluid_stiffness_is_the_derivative_of_the_chambers_force() {
         // structure's, with the same force in both (solved by Newton); k = dF/dx
         let ks = r.random_range(2e8..2e9);
         let series = Actuator::new(fluid.bulk_modulus(), fluid.areas(), fluid.dead_volumes(), Some(ks)).unwrap();
+        let f0 = fluid_force(&fluid, l0, l0, lo, hi);
         let force_at = |x: f64| {
-            // fluid extension y: −F_fluid(y) = ks (x − y)
+            // the fluid's extension y: the force change of the fluid, −(F(y) − F(0)), equals
+            // the structure's, ks (x − y)
             let mut y = 0.0;
             for _ in 0..50 {
-                let g = -fluid_force(&fluid, l0, l0 + y, lo, hi) - ks * (x - y);
+                let g = -(fluid_force(&fluid, l0, l0 + y, lo, hi) - f0) - ks * (x - y);
                 let dg = fluid.stiffness(l0 + y, lo, hi) + ks;
                 y -= g / dg;
             }
@@ -349,7 +363,9 @@ fn zero_leg_mass_and_free_joints_are_the_papers_model_bit_for_bit() {
     let grid = Grid::parse("x=-0.1:0.1:9,y=-0.1:0.1:9,yaw=-10:10:5", d.home()).unwrap();
     let rows = |p: &Platform| {
         let mut out = Vec::new();
-        Evaluator::new(p.clone(), FrameChoice::Com, &Column::all()[..17]).evaluate_ids(&grid, 0..405, &mut out).unwrap();
+        Evaluator::new(p.clone(), FrameChoice::Com, &Column::all()[..17])
+            .evaluate_ids(&grid, 0..405, &mut out)
+            .unwrap();
         out
     };
     assert_eq!(rows(&d), rows(&p));

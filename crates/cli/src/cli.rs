@@ -371,7 +371,7 @@ mod tests {
         .unwrap();
         assert_eq!(cli.sweep.shard, Some(ShardArg::Fixed(Shard::new(2, 3).unwrap())));
         assert_eq!(cli.sweep.model.frame, FrameChoice::Base);
-        assert_eq!(cli.sweep.columns.0.len(), 17 + 6);
+        assert_eq!(cli.sweep.columns.0.len(), 17 + 12);
         let auto = Cli::try_parse_from(["stewart-sweep", "--out", "-", "--shard", "auto"]).unwrap();
         assert_eq!(auto.sweep.shard, Some(ShardArg::SlurmArray));
         for bad in [["--shard", "0/4"], ["--shard", "5/4"], ["--frame", "world"], ["--columns", "nope"]] {

@@ -915,7 +915,7 @@ pub(crate) mod tests {
         let legs =
             write_map(d, "legs.parquet", &p, GRID, shard(2, 2), &stewart_vib::parse_columns("legs").unwrap(), |_| {});
         let (e, _) = err(Maps::open(&[&a, &legs]));
-        assert!(e.contains("stewart_vib.columns is \"pose_id,") && e.contains("l6_m\", not"), "{e}");
+        assert!(e.contains("stewart_vib.columns is \"pose_id,") && e.contains("k6_n_per_m\", not"), "{e}");
     }
 
     #[test]

@@ -12,5 +12,6 @@ mod inspect;
 mod interrupt;
 mod plot;
 mod slurm;
+mod struts;
 mod summary;
 mod sweep;

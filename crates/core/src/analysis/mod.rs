@@ -126,8 +126,17 @@ impl Platform {
     /// Analyse one pose. Matrices, screws and `min_eig` are in `frame`; everything else is
     /// frame-invariant. Unreachable poses are analysed too (`reachable = false`).
     pub fn analyze(&self, pose: &Pose, frame: FrameChoice) -> Result<Analysis> {
-        let Matrices { frame: f, legs, wrenches, stiffness, damping, inertia, damping_legs, leg_stiffness, leg_damping } =
-            self.matrices(pose, frame)?;
+        let Matrices {
+            frame: f,
+            legs,
+            wrenches,
+            stiffness,
+            damping,
+            inertia,
+            damping_legs,
+            leg_stiffness,
+            leg_damping,
+        } = self.matrices(pose, frame)?;
         let condition_number = condition_number(&legs.wrenches)?;
         let modes = harmonic_modes(&stiffness, &inertia)?;
         let singular = is_singular(modes.mu_squared[0], modes.mu_squared[5]);

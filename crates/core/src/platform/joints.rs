@@ -111,7 +111,10 @@ impl Joints {
 
 /// The 3×6 maps `G` from a twist (base frame) to the relative angular velocity at the base
 /// joint (leg against base) and at the platform joint (platform against leg).
-pub(crate) fn relative_rotation_maps(a: &Vec3, b: &Vec3) -> (nalgebra::SMatrix<f64, 3, 6>, nalgebra::SMatrix<f64, 3, 6>) {
+pub(crate) fn relative_rotation_maps(
+    a: &Vec3,
+    b: &Vec3,
+) -> (nalgebra::SMatrix<f64, 3, 6>, nalgebra::SMatrix<f64, 3, 6>) {
     let l = b - a;
     let len = l.norm();
     let u = l / len;

@@ -81,10 +81,7 @@ impl Legs {
                 if self.length_min.is_none() || self.length_max.is_none() {
                     return Err(Error::invalid(
                         "legs.actuator",
-                        format!(
-                            "legs.length_min {:?}, legs.length_max {:?}",
-                            self.length_min, self.length_max
-                        ),
+                        format!("legs.length_min {:?}, legs.length_max {:?}", self.length_min, self.length_max),
                         "needs both legs.length_min and legs.length_max: the chambers' volumes are measured from the stroke's ends",
                     ));
                 }

@@ -10,9 +10,9 @@ pub(crate) mod legs;
 pub(crate) mod payload;
 
 use crate::error::{Error, Result, finite};
+use crate::math::Mat6;
 use crate::math::{Mat3, Vec3};
 use crate::pose::Pose;
-use crate::math::Mat6;
 pub use actuator::Actuator;
 use config::{
     ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, PayloadFile,
@@ -97,7 +97,15 @@ impl Platform {
             }
         }
         home.validate().map_err(|_| Error::invalid("home", format!("{:?}", home.to_array_rad()), "must be finite"))?;
-        let p = Platform { name: name.into(), base_joints, platform_joints, payload, legs, home, joints: Joints::default() };
+        let p = Platform {
+            name: name.into(),
+            base_joints,
+            platform_joints,
+            payload,
+            legs,
+            home,
+            joints: Joints::default(),
+        };
         for i in 0..6 {
             let l = (home.transform_point(&p.platform_joints[i]) - p.base_joints[i]).norm();
             if l <= 1e-12 {
@@ -247,14 +255,16 @@ impl Platform {
     /// This platform with another home pose, validated as [`Platform::new`] does.
     pub fn with_home(self, home: Pose) -> Result<Self> {
         let joints = self.joints;
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)?.with_joints(joints)
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)?
+            .with_joints(joints)
     }
 
     /// This platform with other legs, validated as [`Platform::new`] does (the home pose
     /// must be inside the new stroke).
     pub fn with_legs(self, legs: Legs) -> Result<Self> {
         let joints = self.joints;
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)?.with_joints(joints)
+        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)?
+            .with_joints(joints)
     }
 
     /// This platform carrying another payload, validated as [`Platform::new`] does.
@@ -550,9 +560,10 @@ fn six_points(field: &str, pts: &[[f64; 3]]) -> Result<[Vec3; 6]> {
 fn legs_from_file(f: &LegsFile) -> Result<Legs> {
     let (stiffness, actuator) = match (&f.stiffness, &f.actuator) {
         (Some(k), None) => (per_leg("legs.stiffness", k)?, None),
-        (None, Some(a)) => {
-            (std::array::from_fn(|_| 1.0), Some(Actuator::new(a.bulk_modulus, a.areas, a.dead_volumes, a.series_stiffness)?))
-        }
+        (None, Some(a)) => (
+            std::array::from_fn(|_| 1.0),
+            Some(Actuator::new(a.bulk_modulus, a.areas, a.dead_volumes, a.series_stiffness)?),
+        ),
         (Some(_), Some(_)) => {
             return Err(Error::invalid(
                 "legs.stiffness",

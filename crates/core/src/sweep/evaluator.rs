@@ -235,7 +235,8 @@ impl Evaluator {
             None => coordinates.iter().zip(first_id..).try_for_each(|(c, id)| one(id, c).map(|row| out.push(row))),
             Some(kernel) => {
                 out.resize(before + coordinates.len(), placeholder_row());
-                let done = Driver { platform: &self.platform, kernel }.table_rows(first_id, coordinates, &mut out[before..]);
+                let done =
+                    Driver { platform: &self.platform, kernel }.table_rows(first_id, coordinates, &mut out[before..]);
                 self.finish_fast(&mut out[before..]);
                 done
             }

@@ -501,7 +501,12 @@ mod tests {
         let delta = DampingBasis::new(Some([2.0e7; 6]), Some(d), None, None);
         assert_eq!(a.designed_damping(&delta), Some(DesignedDamping::Delta(d.map(|d| 2.5 * d))));
         let text = a.report(&delta, None);
-        assert!(text.contains("damping design: 2.500000 x the legs' damping over-damps every reachable pose (worst at pose 1: x=1,"), "{text}");
+        assert!(
+            text.contains(
+                "damping design: 2.500000 x the legs' damping over-damps every reachable pose (worst at pose 1: x=1,"
+            ),
+            "{text}"
+        );
         assert!(text.contains("delta = [2.0000e5, 2.2500e5, 2.0000e5"), "{text}");
         let xi = DampingBasis::new(None, None, Some(0.004), Some(0.004));
         assert_eq!(a.designed_damping(&xi), Some(DesignedDamping::Xi(0.01)));
