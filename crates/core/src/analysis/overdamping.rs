@@ -121,22 +121,19 @@ pub fn damping_scale_req(
     n: &Mat6,
     modes: &HarmonicModes,
 ) -> Result<Option<f64>> {
+    const INV_PHI: f64 = 0.618_033_988_749_894_8;
     let Some(chol) = symmetrize(d_legs).cholesky() else { return Ok(None) };
-    let l_inv = match chol.l().try_inverse() {
-        Some(l) => l,
-        None => return Ok(None),
-    };
+    let Some(l_inv) = chol.l().try_inverse() else { return Ok(None) };
     let f = |ln_tau: f64| -> Result<f64> {
         let tau = ln_tau.exp();
         let x = n * tau + k / tau - d_joints;
         sym_max_eig(&(l_inv * x * l_inv.transpose()), "the damping design's pencil")
     };
     let (mu_min, mu_max) = (modes.mu_min(), modes.mu_max());
-    if !(mu_min > 0.0) {
+    if mu_min.is_nan() || mu_min <= 0.0 {
         return Ok(None);
     }
     let (mut a, mut b) = (mu_min.ln(), mu_max.ln());
-    const INV_PHI: f64 = 0.618_033_988_749_894_8;
     let mut c = b - INV_PHI * (b - a);
     let mut d = a + INV_PHI * (b - a);
     let (mut fc, mut fd) = (f(c)?, f(d)?);
