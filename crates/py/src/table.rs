@@ -214,17 +214,47 @@ fn run_windows<'py>(
     threads: Option<usize>,
     progress: &Progress<'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let pool = match threads {
-        None => None,
-        Some(t) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                // named, so that `top -H` (and a test) can tell the sweep's threads apart
-                .thread_name(|i| format!("stewart-vib-{i}"))
-                .build()
-                .map_err(|e| invalid("threads", t, format!("could not start the thread pool: {e}")))?,
-        ),
-    };
+    let Some(t) = threads else { return windows(py, n, rows, columns, None, progress) };
+    // the pool's threads are joined before this returns (a dropped pool's threads exit in
+    // their own time, and `build_scoped` waits for their work only, not for the threads), so
+    // that a sweep runs on exactly `t` threads of its own even when another sweep starts
+    // right after it (one Dask task after another)
+    let handles = std::sync::Mutex::new(Vec::with_capacity(t));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        // named, so that `top -H` (and a test) can tell the sweep's threads apart
+        .thread_name(|i| format!("stewart-vib-{i}"))
+        .spawn_handler(|thread| {
+            let mut builder = std::thread::Builder::new();
+            if let Some(name) = thread.name() {
+                builder = builder.name(name.to_owned());
+            }
+            if let Some(size) = thread.stack_size() {
+                builder = builder.stack_size(size);
+            }
+            let handle = builder.spawn(move || thread.run())?;
+            handles.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(handle);
+            Ok(())
+        })
+        .build()
+        .map_err(|e| invalid("threads", t, format!("could not start the thread pool: {e}")))?;
+    let out = windows(py, n, rows, columns, Some(&pool), progress);
+    drop(pool);
+    let handles = handles.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+    // a thread's panic was caught in its job and reported there
+    py.detach(move || handles.into_iter().for_each(|h| drop(h.join())));
+    out
+}
+
+/// The sweep's windows in turn, on `pool` (the global pool when `None`).
+fn windows<'py>(
+    py: Python<'py>,
+    n: usize,
+    rows: &Rows<'_>,
+    columns: &[Column],
+    pool: Option<&rayon::ThreadPool>,
+    progress: &Progress<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
     // the core's windows: each is evaluated with the interpreter released, and between
     // windows Ctrl-C is checked and progress reported; reserve a few windows, not `n`, so
     // that an interrupted sweep of a large grid stays small
@@ -234,7 +264,6 @@ fn run_windows<'py>(
     while start < n {
         let end = (start + window).min(n);
         let table = &mut table;
-        let pool = &pool;
         py.detach(move || {
             guard("the evaluation of poses", || {
                 let work = || rows(start..end);

@@ -262,6 +262,18 @@ def test_the_sweep_runs_on_the_threads_asked_for():
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux's /proc")
+def test_a_sweep_leaves_no_thread_behind():
+    """A sweep's own threads have ended when it returns (joined, not only idle), so that the
+    next sweep, e.g. the next Dask task of the worker, starts with none of them left."""
+    p = sv.Platform.default()
+    left = []
+    for _ in range(30):
+        p.sweep("x=-0.1:0.1:21,yaw=-10:10:50", threads=2)
+        left.append(stewart_threads())
+    assert left == [0] * 30
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux's /proc")
 def test_a_worker_computes_on_its_dask_threads(tmp_path, dask_temp):
     """A worker in this process (processes=False: in-process transport, only the dashboard
     listens, on 127.0.0.1), so that a thread here sees the sweep's threads: a worker of 2 Dask
