@@ -29,6 +29,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyPose>()?;
     m.add_class::<model::PyPayload>()?;
     m.add_class::<model::PyLegs>()?;
+    m.add_class::<model::PyLegMass>()?;
+    m.add_class::<model::PyLegBody>()?;
+    m.add_class::<model::PyActuator>()?;
+    m.add_class::<model::PyJoints>()?;
+    m.add_class::<model::PyJoint>()?;
     m.add_class::<results::PyModes>()?;
     m.add_class::<results::PyOverdamping>()?;
     m.add_class::<results::PyEigenstiffnesses>()?;

@@ -1,10 +1,11 @@
-//! `Pose`, `Payload`, `Legs`: a pose of the moving platform, and read-only views of a
-//! platform's payload and legs.
+//! `Pose`, `Payload`, `Legs` (with `LegMass`, `LegBody`, `Actuator`), `Joints` (with
+//! `Joint`): a pose of the moving platform, and read-only views of a platform's payload,
+//! legs and joints.
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use stewart_vib::{Legs, Payload, Pose};
+use stewart_vib::{Actuator, Joint, Joints, LegBody, LegMass, Legs, Payload, Pose};
 
 use crate::convert::{OrRaise, frame_out, mat3_out, pose_arg_array, py_opt, vec_out};
 
@@ -153,19 +154,20 @@ impl PyPayload {
     }
 }
 
-/// Leg stiffness, damping and stroke (read-only).
+/// Leg stiffness, damping, stroke and bodies (read-only).
 #[pyclass(name = "Legs", module = "stewart_vib", frozen)]
 pub struct PyLegs(pub(crate) Legs);
 
 #[pymethods]
 impl PyLegs {
     /// Constant axial stiffness `kᵢ` of each leg, N/m, shape (6,); None when it depends on
-    /// the length (``[legs.actuator]``: see ``Platform.matrices``' ``leg_stiffness``).
+    /// the length (``[legs.actuator]``: ``Platform.leg_stiffness(pose)`` gives it at a pose).
     #[getter]
     fn stiffness<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.0.stiffness().map(|k| vec_out(py, k))
     }
-    /// Constant viscous damping `δᵢ` of each leg, N s/m, shape (6,); None when given as ``xi``.
+    /// Constant viscous damping `δᵢ` of each leg, N s/m, shape (6,); None when given as
+    /// ``xi`` (``Platform.leg_damping(pose)`` gives it at a pose).
     #[getter]
     fn damping<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.0.damping().map(|d| vec_out(py, d))
@@ -185,6 +187,16 @@ impl PyLegs {
     fn fluid(&self) -> bool {
         self.0.actuator().is_some()
     }
+    /// The legs' two bodies (``[legs.mass]``), or None (massless legs).
+    #[getter]
+    fn mass(&self) -> Option<PyLegMass> {
+        self.0.mass().map(|m| PyLegMass(*m))
+    }
+    /// The cylinder whose fluid columns make ``k(L)`` (``[legs.actuator]``), or None.
+    #[getter]
+    fn actuator(&self) -> Option<PyActuator> {
+        self.0.actuator().map(|a| PyActuator(*a))
+    }
     /// Shortest allowed leg length, m, or None.
     #[getter]
     fn length_min(&self) -> Option<f64> {
@@ -195,18 +207,178 @@ impl PyLegs {
     fn length_max(&self) -> Option<f64> {
         self.0.length_max()
     }
-    /// `ξ = δ/k` (s) when equal for every leg (proportional damping `D = ξK`), else None.
+    /// The legs' part of proportional damping: `ξ = δ/k` (s) when the same for every leg at
+    /// every pose (given as ``xi``, or constant ``δᵢ`` and ``kᵢ`` in one ratio), else None.
+    /// The joints' friction is not counted: ``Platform.proportional_xi`` is ``D = ξK`` as a
+    /// whole.
     #[getter]
     fn proportional_xi(&self) -> Option<f64> {
         self.0.proportional_xi()
     }
+    /// Massless legs of constant stiffness (the paper's legs).
+    #[getter]
+    fn is_ideal(&self) -> bool {
+        self.0.is_ideal()
+    }
     fn __repr__(&self) -> String {
         format!(
-            "Legs(stiffness={}, damping={}, length_min={}, length_max={})",
+            "Legs(stiffness={}, damping={}, length_min={}, length_max={}, massive={}, fluid={})",
             self.0.stiffness().map_or_else(|| "None (k(L), legs.actuator)".to_owned(), |k| format!("{k:?}")),
-            self.0.damping().map_or_else(|| format!("None (xi = {:?} s)", self.0.xi()), |d| format!("{d:?}")),
+            self.0.damping().map_or_else(|| format!("None (xi = {} s)", py_opt(self.0.xi())), |d| format!("{d:?}")),
             py_opt(self.0.length_min()),
-            py_opt(self.0.length_max())
+            py_opt(self.0.length_max()),
+            py_bool(self.0.mass().is_some()),
+            py_bool(self.0.actuator().is_some()),
         )
+    }
+}
+
+fn py_bool(b: bool) -> &'static str {
+    if b { "True" } else { "False" }
+}
+
+/// The two bodies of every leg (read-only): ``lower`` turns with the leg about the base
+/// joint (a cylinder's housing), ``upper`` moves with the platform joint (its rod).
+#[pyclass(name = "LegMass", module = "stewart_vib", frozen)]
+pub struct PyLegMass(LegMass);
+
+#[pymethods]
+impl PyLegMass {
+    /// The body on the base side.
+    #[getter]
+    fn lower(&self) -> PyLegBody {
+        PyLegBody(*self.0.lower())
+    }
+    /// The body on the platform side.
+    #[getter]
+    fn upper(&self) -> PyLegBody {
+        PyLegBody(*self.0.upper())
+    }
+    /// No mass and no inertia in any body (the same as massless legs).
+    #[getter]
+    fn is_zero(&self) -> bool {
+        self.0.is_zero()
+    }
+    fn __repr__(&self) -> String {
+        format!("LegMass(lower={}, upper={})", PyLegBody(*self.0.lower()).__repr__(), PyLegBody(*self.0.upper()).__repr__())
+    }
+}
+
+/// One rigid body of each leg, on the leg's axis (read-only).
+#[pyclass(name = "LegBody", module = "stewart_vib", frozen)]
+pub struct PyLegBody(LegBody);
+
+#[pymethods]
+impl PyLegBody {
+    /// kg, shape (6,).
+    #[getter]
+    fn mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.mass())
+    }
+    /// Distance of the centre of mass from the body's joint along the leg, m, shape (6,).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.com())
+    }
+    /// Transverse moment of inertia about the centre of mass, kg m², shape (6,).
+    #[getter]
+    fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.inertia())
+    }
+    fn __repr__(&self) -> String {
+        format!("LegBody(mass={:?}, com={:?}, inertia={:?})", self.0.mass(), self.0.com(), self.0.inertia())
+    }
+}
+
+/// A double-acting cylinder whose two fluid columns make each leg's stiffness depend on its
+/// length (read-only): `k(L) = β(A₁²/V₁ + A₂²/V₂)` with `V₁ = V₁⁰ + A₁(L − L_min)`,
+/// `V₂ = V₂⁰ + A₂(L_max − L)`, in series with `k_s` if given.
+#[pyclass(name = "Actuator", module = "stewart_vib", frozen)]
+pub struct PyActuator(Actuator);
+
+#[pymethods]
+impl PyActuator {
+    /// β, Pa.
+    #[getter]
+    fn bulk_modulus(&self) -> f64 {
+        self.0.bulk_modulus()
+    }
+    /// ``(A₁, A₂)``, m²: piston side (extends the leg), rod side.
+    #[getter]
+    fn areas(&self) -> (f64, f64) {
+        let [a1, a2] = self.0.areas();
+        (a1, a2)
+    }
+    /// ``(V₁⁰, V₂⁰)``, m³: chamber 1 at ``length_min``, chamber 2 at ``length_max``.
+    #[getter]
+    fn dead_volumes(&self) -> (f64, f64) {
+        let [v1, v2] = self.0.dead_volumes();
+        (v1, v2)
+    }
+    /// `k_s`, N/m, or None.
+    #[getter]
+    fn series_stiffness(&self) -> Option<f64> {
+        self.0.series_stiffness()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Actuator(bulk_modulus={:?}, areas={:?}, dead_volumes={:?}, series_stiffness={})",
+            self.0.bulk_modulus(),
+            self.0.areas(),
+            self.0.dead_volumes(),
+            py_opt(self.0.series_stiffness())
+        )
+    }
+}
+
+/// The joints of a platform (read-only): universal at the base, spherical at the platform.
+#[pyclass(name = "Joints", module = "stewart_vib", frozen)]
+pub struct PyJoints(pub(crate) Joints);
+
+#[pymethods]
+impl PyJoints {
+    /// The universal joints at the base.
+    #[getter]
+    fn base(&self) -> PyJoint {
+        PyJoint(*self.0.base())
+    }
+    /// The spherical joints at the platform.
+    #[getter]
+    fn platform(&self) -> PyJoint {
+        PyJoint(*self.0.platform())
+    }
+    /// Both kinds free (no stiffness, no friction): ``K`` and ``D`` are the legs' alone.
+    #[getter]
+    fn is_free(&self) -> bool {
+        self.0.is_free()
+    }
+    fn __repr__(&self) -> String {
+        format!("Joints(base={}, platform={})", PyJoint(*self.0.base()).__repr__(), PyJoint(*self.0.platform()).__repr__())
+    }
+}
+
+/// Isotropic stiffness and viscous friction of one kind of joint, per leg (read-only).
+#[pyclass(name = "Joint", module = "stewart_vib", frozen)]
+pub struct PyJoint(Joint);
+
+#[pymethods]
+impl PyJoint {
+    /// `k_θ` of each leg's joint, N m/rad, shape (6,).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.stiffness())
+    }
+    /// `c_θ` of each leg's joint, N m s/rad, shape (6,).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.damping())
+    }
+    /// No stiffness and no friction (the paper's free joint).
+    #[getter]
+    fn is_free(&self) -> bool {
+        self.0.is_free()
+    }
+    fn __repr__(&self) -> String {
+        format!("Joint(stiffness={:?}, damping={:?})", self.0.stiffness(), self.0.damping())
     }
 }

@@ -11,11 +11,13 @@ use crate::convert::{
     OrRaise, fixed_array, frame_arg, frame_out, guarded, invalid, mat6_out, per_leg_arg, points_out, pose_arg,
     pose_arg_array, py_opt, threads_arg, to_json_value, type_name, vec_out, wrong_type,
 };
-use crate::model::{PyLegs, PyPayload, PyPose};
+use crate::model::{PyJoints, PyLegs, PyPayload, PyPose};
 use crate::results::{Origin, PyAnalysis, PyModes, PyOverdamping};
 use crate::table;
 
-/// A Stewart platform: six legs `aᵢ → bᵢ` (spring-dashpots), a rigid payload, a home pose.
+/// A Stewart platform: six legs `aᵢ → bᵢ` (spring-dashpots, optionally with bodies and a
+/// length-dependent stiffness), a rigid payload, joints (free, or stiff and rubbing), a home
+/// pose.
 ///
 /// Conventions: SI units and radians; screws (twists) `(ω; v)`, angular part first, `v` the
 /// velocity of the point at the frame's origin; wrenches `(M; F)`; 6×6 matrices act on such
@@ -103,7 +105,8 @@ impl PyPlatform {
     }
 
     /// A platform from a dict with the fields of the platform file (`name`, `geometry`,
-    /// `payload`, `legs`, `home`); numpy arrays are accepted where the file has lists.
+    /// `payload`, `legs`, `joints`, `home`); numpy arrays are accepted where the file has
+    /// lists.
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Self> {
         if !d.is_instance_of::<PyDict>() {
@@ -111,7 +114,7 @@ impl PyPlatform {
         }
         let value = to_json_value(d, "platform dict")?;
         let file: PlatformFile = serde_json::from_value(value).map_err(|e| {
-            invalid("platform dict", e, "must have the platform file's fields (name, geometry, payload, legs, home)")
+            invalid("platform dict", e, "must have the platform file's fields (name, geometry, payload, legs, joints, home)")
         })?;
         Ok(PyPlatform { inner: Platform::from_file(file).or_raise()? })
     }
@@ -219,10 +222,27 @@ impl PyPlatform {
     fn legs(&self) -> PyLegs {
         PyLegs(self.inner.legs().clone())
     }
+    /// The joints' stiffness and friction (free joints unless the file has ``[joints]``).
+    #[getter]
+    fn joints(&self) -> PyJoints {
+        PyJoints(*self.inner.joints())
+    }
     /// The home pose (unnamed grid axes stay here).
     #[getter]
     fn home(&self) -> PyPose {
         PyPose::from_core(*self.inner.home())
+    }
+    /// `ξ` (s) when the damping is proportional to the stiffness at every pose, `D = ξK`:
+    /// the legs' `δᵢ = ξkᵢ` (``Legs.proportional_xi``) and every joint's `c_θ = ξk_θ` (free
+    /// joints qualify); else None. The closed forms (``margin``, ``min_eig``) need it.
+    #[getter]
+    fn proportional_xi(&self) -> Option<f64> {
+        self.inner.proportional_xi()
+    }
+    /// The paper's model: massless legs of constant stiffness, free joints.
+    #[getter]
+    fn is_ideal(&self) -> bool {
+        self.inner.is_ideal()
     }
 
     /// Leg lengths `|bᵢ − aᵢ|` at a pose, m, shape (6,).
@@ -235,6 +255,30 @@ impl PyPlatform {
     fn reachable(&self, pose: &Bound<'_, PyAny>) -> PyResult<bool> {
         let pose = pose_arg(pose)?;
         Ok(self.inner.legs_at(&pose).reachable())
+    }
+
+    /// Each leg's axial stiffness `kᵢ` at a pose, N/m, shape (6,): `k(L)` of the cylinder
+    /// with ``[legs.actuator]``, else the constant (the sweep's ``k1_n_per_m … k6_n_per_m``).
+    #[pyo3(signature = (pose, *, check_stroke = true))]
+    fn leg_stiffness<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        check_stroke: bool,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vec_out(py, &self.matrices(pose, None, check_stroke)?.leg_stiffness))
+    }
+
+    /// Each leg's axial damping `δᵢ` at a pose, N s/m, shape (6,): `ξ·kᵢ(L)` with ``legs.xi``,
+    /// else the constant.
+    #[pyo3(signature = (pose, *, check_stroke = true))]
+    fn leg_damping<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        check_stroke: bool,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vec_out(py, &self.matrices(pose, None, check_stroke)?.leg_damping))
     }
 
     /// `W = [w₁ … w₆]`, shape (6, 6): column `i` is the unit wrench `(aᵢ × uᵢ; uᵢ)` of leg `i`
@@ -251,8 +295,8 @@ impl PyPlatform {
         Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.wrenches))
     }
 
-    /// Stiffness `K = Σ kᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6), acting on
-    /// twists `(ω; v)`.
+    /// Stiffness `K = Σ kᵢ wᵢwᵢᵀ` (plus the joints' stiffness) at a pose in `frame` (default
+    /// "com"), shape (6, 6), acting on twists `(ω; v)`.
     #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn stiffness<'py>(
         &self,
@@ -264,7 +308,8 @@ impl PyPlatform {
         Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.stiffness))
     }
 
-    /// Damping `D = Σ δᵢ wᵢwᵢᵀ` at a pose in `frame` (default "com"), shape (6, 6).
+    /// Damping `D = Σ δᵢ wᵢwᵢᵀ` (plus the joints' friction) at a pose in `frame` (default
+    /// "com"), shape (6, 6).
     #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn damping<'py>(
         &self,
@@ -276,8 +321,9 @@ impl PyPlatform {
         Ok(mat6_out(py, &self.matrices(pose, frame, check_stroke)?.damping))
     }
 
-    /// Inertia `N = [[I_o, mC], [mCᵀ, m I]]` about the frame's origin at a pose, in `frame`
-    /// (default "com"), shape (6, 6); `½ sᵀNs` is the kinetic energy of the twist `s`.
+    /// Inertia `N = [[I_o, mC], [mCᵀ, m I]]` about the frame's origin at a pose (plus the
+    /// legs' bodies), in `frame` (default "com"), shape (6, 6); `½ sᵀNs` is the kinetic
+    /// energy of the twist `s`.
     #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn inertia<'py>(
         &self,
@@ -314,8 +360,8 @@ impl PyPlatform {
         Ok(PyModes::from_analysis(&a, origin))
     }
 
-    /// The over-damping verdict at a pose; `min_eig` (the least eigenvalue of `ξ²K − 4N`) is
-    /// in `frame` (default "com").
+    /// The over-damping verdict at a pose, with the damping design `damping_scale_req`;
+    /// `min_eig` (the least eigenvalue of `ξ²K − 4N`) is in `frame` (default "com").
     #[pyo3(signature = (pose, frame = None, *, check_stroke = true))]
     fn overdamping(
         slf: &Bound<'_, Self>,
@@ -324,7 +370,7 @@ impl PyPlatform {
         check_stroke: bool,
     ) -> PyResult<PyOverdamping> {
         let (a, origin) = analyze_pose(slf, pose, frame, check_stroke)?;
-        Ok(PyOverdamping(a.overdamping, origin))
+        PyOverdamping::from_analysis(&a, origin)
     }
 
     /// Everything about one pose (matrices, screws and `min_eig` in `frame`, default "com").

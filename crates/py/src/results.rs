@@ -50,7 +50,7 @@ pub(crate) fn _rebuild<'py>(
     let (a, origin) = analyze_pose(platform, pose, Some(frame), check_stroke)?;
     Ok(match kind {
         "modes" => PyModes::from_analysis(&a, origin).into_pyobject(py)?.into_any(),
-        "overdamping" => PyOverdamping(a.overdamping, origin).into_pyobject(py)?.into_any(),
+        "overdamping" => PyOverdamping::from_analysis(&a, origin)?.into_pyobject(py)?.into_any(),
         _ => PyAnalysis(a, origin).into_pyobject(py)?.into_any(),
     })
 }
@@ -136,9 +136,17 @@ impl PyModes {
     }
 }
 
-/// The over-damping verdict at one pose (paper §7).
+/// The over-damping verdict at one pose (paper §7), and the damping design there.
 #[pyclass(name = "Overdamping", module = "stewart_vib", frozen)]
-pub struct PyOverdamping(pub(crate) Overdamping, pub(crate) Origin);
+pub struct PyOverdamping(pub(crate) Overdamping, pub(crate) Origin, Option<f64>);
+
+impl PyOverdamping {
+    /// The verdict of an analysis, with its damping design ([`Analysis::damping_scale_req`]).
+    pub(crate) fn from_analysis(a: &Analysis, origin: Origin) -> PyResult<Self> {
+        let scale = guarded("damping_scale_req", || a.damping_scale_req())?;
+        Ok(PyOverdamping(a.overdamping, origin, scale))
+    }
+}
 
 #[pymethods]
 impl PyOverdamping {
@@ -165,16 +173,25 @@ impl PyOverdamping {
     fn xi_req_s(&self) -> Option<f64> {
         self.0.xi_req_s
     }
+    /// The least common factor on every leg's damping `δᵢ` (the joints' friction unchanged)
+    /// that over-damps this pose, by Duffin's condition (`ξ_req/ξ` when `D = ξK`); None at a
+    /// singular pose or where a leg has no damping (no factor suffices). The sweep's column
+    /// ``damping_scale_req`` (group ``design``).
+    #[getter]
+    fn damping_scale_req(&self) -> Option<f64> {
+        self.2
+    }
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         self.1.reduce(py, "overdamping")
     }
     fn __repr__(&self) -> String {
         format!(
-            "Overdamping(min_eig={}, margin={}, overdamped={}, xi_req_s={})",
+            "Overdamping(min_eig={}, margin={}, overdamped={}, xi_req_s={}, damping_scale_req={})",
             py_opt(self.0.min_eig),
             py_opt(self.0.margin),
             py_bool(self.0.overdamped),
-            py_opt(self.0.xi_req_s)
+            py_opt(self.0.xi_req_s),
+            py_opt(self.2)
         )
     }
 }
@@ -219,7 +236,8 @@ pub(crate) fn eigenstiffnesses(matrix: &Bound<'_, PyAny>) -> PyResult<PyEigensti
     Ok(PyEigenstiffnesses(guarded("eigenstiffnesses", || stewart_vib::eigenstiffnesses(&m))?))
 }
 
-/// Everything about one pose: legs, `K`, `D`, `N`, screws and `min_eig` in one frame.
+/// Everything about one pose: legs (lengths, stiffness, damping), `K`, `D`, `N`, screws and
+/// `min_eig` in one frame, and the damping design.
 #[pyclass(name = "Analysis", module = "stewart_vib", frozen)]
 pub struct PyAnalysis(pub(crate) Analysis, pub(crate) Origin);
 
@@ -275,13 +293,35 @@ impl PyAnalysis {
     fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         mat6_out(py, &self.0.inertia)
     }
+    /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`, in the frame, shape (6, 6): `damping` less the
+    /// joints' friction.
+    #[getter]
+    fn damping_legs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat6_out(py, &self.0.damping_legs)
+    }
+    /// Each leg's axial stiffness `kᵢ` at the pose, N/m, shape (6,).
+    #[getter]
+    fn leg_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.0.leg_stiffness)
+    }
+    /// Each leg's axial damping `δᵢ` at the pose, N s/m, shape (6,).
+    #[getter]
+    fn leg_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.0.leg_damping)
+    }
+    /// The least common factor on every leg's damping (joints unchanged) that over-damps
+    /// the pose, or None (``Overdamping.damping_scale_req``).
+    #[getter]
+    fn damping_scale_req(&self) -> PyResult<Option<f64>> {
+        guarded("damping_scale_req", || self.0.damping_scale_req())
+    }
     #[getter]
     fn modes(&self, py: Python<'_>) -> PyModes {
         PyModes::from_analysis(&self.0, self.1.clone_ref(py))
     }
     #[getter]
-    fn overdamping(&self, py: Python<'_>) -> PyOverdamping {
-        PyOverdamping(self.0.overdamping, self.1.clone_ref(py))
+    fn overdamping(&self, py: Python<'_>) -> PyResult<PyOverdamping> {
+        PyOverdamping::from_analysis(&self.0, self.1.clone_ref(py))
     }
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         self.1.reduce(py, "analysis")

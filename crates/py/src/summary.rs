@@ -4,7 +4,7 @@
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use stewart_vib::{DampingBasis, Extreme, Summary};
+use stewart_vib::{DampingBasis, DesignedDamping, Extreme, Summary};
 
 use crate::convert::{invalid, vec_out};
 use crate::platform::PyPlatform;
@@ -26,9 +26,11 @@ type State = (
 
 /// The summary of a sweep (or of its shards, merged): counts of reachable, over-damped and
 /// singular poses, the pose of smallest margin, the pose that needs the most damping and
-/// the leg damping that over-damps every reachable pose, exactly as ``stewart-sweep``
-/// prints it (``str(summary)``) and as ``stewart-sweep summary --json`` (``to_dict()``).
-/// Made by ``Result.summary()``; ``merge`` adds the summary of the rows that follow.
+/// the leg damping that over-damps every reachable pose, and with the ``design`` column the
+/// largest ``damping_scale_req`` and the legs' damping it makes, exactly as
+/// ``stewart-sweep`` prints it (``str(summary)``) and as ``stewart-sweep summary --json``
+/// (``to_dict()``). Made by ``Result.summary()``; ``merge`` adds the summary of the rows
+/// that follow.
 #[pyclass(name = "Summary", module = "stewart_vib", frozen)]
 pub struct PySummary {
     summary: Summary,
@@ -56,8 +58,12 @@ fn column<'a, T: numpy::Element>(a: &'a PyReadonlyArray1<'_, T>, name: &str, n: 
 impl PySummary {
     /// The summary of a sweep's columns (``Result.summary()`` calls this): pose ids,
     /// coordinates ``(n, 6)`` (m, deg), ``reachable``, and ``singular``, ``overdamped``,
-    /// ``margin``, ``xi_req_s`` with nulls filled (False, NaN); rows in pose-id order.
+    /// ``margin``, ``xi_req_s`` and (optionally) ``damping_scale_req`` with nulls filled
+    /// (False, NaN); rows in pose-id order.
     #[staticmethod]
+    #[pyo3(signature = (
+        platform, pose_id, coordinates, reachable, singular, overdamped, margin, xi_req_s, damping_scale_req = None
+    ))]
     // pyo3 extracts the arrays as owned read-only borrows
     #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
     fn _from_columns(
@@ -69,6 +75,7 @@ impl PySummary {
         overdamped: PyReadonlyArray1<'_, bool>,
         margin: PyReadonlyArray1<'_, f64>,
         xi_req_s: PyReadonlyArray1<'_, f64>,
+        damping_scale_req: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<Self> {
         let ids = pose_id.as_slice().map_err(|_| invalid("pose_id", "a strided array", "must be contiguous"))?;
         let n = ids.len();
@@ -81,10 +88,16 @@ impl PySummary {
         let overdamped = column(&overdamped, "overdamped", n)?;
         let margin = column(&margin, "margin", n)?;
         let xi_req = column(&xi_req_s, "xi_req_s", n)?;
+        let scale = damping_scale_req.as_ref().map(|a| column(a, "damping_scale_req", n)).transpose()?;
         let some = |x: f64| (!x.is_nan()).then_some(x);
         let mut summary = Summary::default();
         for i in 0..n {
             let c = std::array::from_fn(|j| coords[[i, j]]);
+            if let Some(x) = scale.and_then(|s| some(s[i]))
+                && reachable[i]
+            {
+                summary.add_damping_scale(ids[i], c, x);
+            }
             summary.add_cells(
                 ids[i],
                 c,
@@ -145,10 +158,38 @@ impl PySummary {
     fn min_margin(&self) -> Option<f64> {
         self.summary.min_margin.map(|x| x.value)
     }
-    /// ``δ = ξ·k`` per leg (N s/m) for the largest ``ξ`` required, shape (6,), or None.
+    /// ``δ = ξ·k`` per leg (N s/m) for the largest ``ξ`` required, shape (6,); None when
+    /// nothing is required or the legs' stiffness is not constant (``[legs.actuator]``).
     #[getter]
     fn leg_damping_n_s_per_m<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
         self.summary.leg_damping(&self.basis).map(|d| vec_out(py, &d))
+    }
+
+    /// The largest ``damping_scale_req`` over the reachable non-singular poses (the least
+    /// factor on every leg's damping that over-damps them all), or None (no ``design``
+    /// column).
+    #[getter]
+    fn damping_scale_req(&self) -> Option<f64> {
+        self.summary.max_damping_scale.map(|x| x.value)
+    }
+    /// The damping design as constant leg dampings: ``damping_scale_req`` times the legs'
+    /// ``δᵢ`` (N s/m), shape (6,); None without the ``design`` column or when the legs'
+    /// damping is given as ``xi`` (see ``designed_leg_xi_s``).
+    #[getter]
+    fn designed_leg_damping_n_s_per_m<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
+        match self.summary.designed_damping(&self.basis)? {
+            DesignedDamping::Delta(d) => Some(vec_out(py, &d)),
+            DesignedDamping::Xi(_) => None,
+        }
+    }
+    /// The damping design as ``legs.xi``: ``damping_scale_req`` times the legs' ``ξ`` (s),
+    /// when their damping is given so; else None.
+    #[getter]
+    fn designed_leg_xi_s(&self) -> Option<f64> {
+        match self.summary.designed_damping(&self.basis)? {
+            DesignedDamping::Xi(x) => Some(x),
+            DesignedDamping::Delta(_) => None,
+        }
     }
 
     /// The summary as ``stewart-sweep summary --json`` prints it (without the keys of the
@@ -164,12 +205,13 @@ impl PySummary {
 
     fn __repr__(&self) -> String {
         format!(
-            "Summary(poses={}, reachable={}, overdamped={}, singular={}, xi_req_s={})",
+            "Summary(poses={}, reachable={}, overdamped={}, singular={}, xi_req_s={}, damping_scale_req={})",
             self.summary.poses,
             self.summary.reachable,
             self.summary.overdamped,
             self.summary.singular,
-            crate::convert::py_opt(self.xi_req_s())
+            crate::convert::py_opt(self.xi_req_s()),
+            crate::convert::py_opt(self.damping_scale_req())
         )
     }
 

@@ -6,6 +6,17 @@ the stiffness ``K``, damping ``D`` and inertia ``N`` matrices, Ball's harmonic s
 non-proportional damping) and Patterson–Lipkin eigenstiffnesses, per pose or swept over a
 workspace grid in parallel.
 
+Beyond the paper's massless spring-dashpot legs, a platform may have real struts and joints
+(the platform file's ``[legs.mass]``, ``[legs.actuator]``, ``legs.xi`` and ``[joints]``):
+leg bodies that add to ``N`` (:attr:`Legs.mass`), a hydraulic cylinder whose oil columns
+make each leg's stiffness depend on its length, ``k(L)`` (:attr:`Legs.actuator`,
+:meth:`Platform.leg_stiffness`), damping given as ``δᵢ = ξ·kᵢ`` (:attr:`Legs.xi`), and joint
+stiffness and friction that add to ``K`` and ``D`` (:attr:`Platform.joints`). Friction in the
+joints, or a constant leg damping with a varying ``k``, makes the damping non-proportional
+(:attr:`Platform.proportional_xi` is None): Duffin's condition decides, and
+``damping_scale_req`` (per pose, and the sweep's ``design`` column) is the least factor on
+the legs' damping that over-damps a pose.
+
 Conventions
 -----------
 * SI units and radians everywhere in the API (m, kg, s, N, rad). Grid specs and the sweep's
@@ -24,7 +35,8 @@ Conventions
   analysis) raises :class:`StewartError`, a ``ValueError``. Both name the argument and value.
 * The default ``frame`` is ``"com"`` everywhere.
 * The per-pose methods raise ``StewartError`` at a pose with a leg outside its stroke (where
-  the sweep writes nulls), unless ``check_stroke=False``.
+  the sweep writes nulls), unless ``check_stroke=False`` (a platform with ``[legs.actuator]``
+  raises there anyway: ``k(L)`` is defined inside the stroke only).
 
 Sweep results
 -------------
@@ -33,8 +45,8 @@ columns named as the
 ``stewart-sweep`` CLI's (``pose_id, x_m, …, yaw_deg, reachable, …``), so
 ``pandas.DataFrame(result)`` and ``polars.DataFrame(result)`` take it as it is. Columns that
 can be null are ``numpy.ma.MaskedArray``\\ s, masked where null (the analysis columns of an
-unreachable pose, ``min_eig``/``margin`` under non-proportional damping, ``xi_req_s`` at a
-singular pose); the data under the mask is NaN (floats) or False (booleans). pandas reads
+unreachable pose, ``min_eig``/``margin`` under non-proportional damping, ``xi_req_s`` and
+``damping_scale_req`` at a singular pose); the data under the mask is NaN (floats) or False (booleans). pandas reads
 them as NaN / missing, polars and pyarrow as nulls. :func:`to_arrow` (or
 ``Result.to_arrow``) makes a ``pyarrow.Table`` with real nulls and the CLI's schema;
 ``Result.to_pandas`` a DataFrame with nullable ``boolean`` / ``Float64`` columns;
@@ -49,8 +61,13 @@ from collections.abc import Sequence as _Sequence
 from typing import TYPE_CHECKING
 
 from ._native import (
+    Actuator,
     Analysis,
     Eigenstiffnesses,
+    Joint,
+    Joints,
+    LegBody,
+    LegMass,
     Legs,
     Modes,
     Overdamping,
@@ -71,9 +88,14 @@ if TYPE_CHECKING:
     from ._native import FrameLike
 
 __all__ = [
+    "Actuator",
     "Analysis",
     "Eigenstiffnesses",
     "Grid",
+    "Joint",
+    "Joints",
+    "LegBody",
+    "LegMass",
     "Legs",
     "Modes",
     "Overdamping",

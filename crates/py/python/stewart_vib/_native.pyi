@@ -21,7 +21,7 @@ PoseLike: TypeAlias = Pose | Sequence[float] | npt.NDArray[np.floating[Any]] | n
 FrameLike: TypeAlias = Literal["base", "platform", "com"] | npt.NDArray[np.float64] | Sequence[Sequence[float]]
 """A frame name or a 4×4 homogeneous matrix ``[[R, o], [0, 1]]`` (the frame in the base frame)."""
 Columns: TypeAlias = str | Sequence[str]
-"""Column selection in the CLI's syntax: ``"default"``, ``"legs"``, ``"modes"``, ``"all"`` or names."""
+"""Column selection in the CLI's syntax: ``"default"``, ``"legs"``, ``"modes"``, ``"design"``, ``"all"`` or names."""
 
 class StewartError(ValueError):
     """A bad argument or a failure of the analysis; the message names the argument and value."""
@@ -82,18 +82,104 @@ class Payload:
 @final
 class Legs:
     @property
-    def stiffness(self) -> FloatArray:
-        """``kᵢ``, N/m, shape (6,)."""
+    def stiffness(self) -> FloatArray | None:
+        """Constant ``kᵢ``, N/m, shape (6,); None for ``k(L)`` (``[legs.actuator]``:
+        ``Platform.leg_stiffness(pose)``)."""
     @property
-    def damping(self) -> FloatArray:
-        """``δᵢ``, N s/m, shape (6,)."""
+    def damping(self) -> FloatArray | None:
+        """Constant ``δᵢ``, N s/m, shape (6,); None when given as ``xi``
+        (``Platform.leg_damping(pose)``)."""
+    @property
+    def xi(self) -> float | None:
+        """``ξ`` (s) when the damping is given as ``δᵢ = ξ·kᵢ`` (``legs.xi``)."""
+    @property
+    def massive(self) -> bool:
+        """The legs have bodies (``[legs.mass]``)."""
+    @property
+    def fluid(self) -> bool:
+        """The stiffness is a cylinder's ``k(L)`` (``[legs.actuator]``)."""
+    @property
+    def mass(self) -> LegMass | None:
+        """The legs' two bodies, or None (massless legs)."""
+    @property
+    def actuator(self) -> Actuator | None:
+        """The cylinder that makes ``k(L)``, or None."""
     @property
     def length_min(self) -> float | None: ...
     @property
     def length_max(self) -> float | None: ...
     @property
     def proportional_xi(self) -> float | None:
-        """``ξ = δ/k`` (s) when equal for every leg, else None."""
+        """The legs' part of proportional damping: ``ξ = δ/k`` (s) when equal for every leg at
+        every pose, else None. Joints not counted: see ``Platform.proportional_xi``."""
+    @property
+    def is_ideal(self) -> bool:
+        """Massless legs of constant stiffness (the paper's)."""
+
+@final
+class LegMass:
+    """The two bodies of every leg: ``lower`` turns about the base joint, ``upper`` moves
+    with the platform joint."""
+
+    @property
+    def lower(self) -> LegBody: ...
+    @property
+    def upper(self) -> LegBody: ...
+    @property
+    def is_zero(self) -> bool:
+        """No mass and no inertia in any body."""
+
+@final
+class LegBody:
+    @property
+    def mass(self) -> FloatArray:
+        """kg, shape (6,)."""
+    @property
+    def com(self) -> FloatArray:
+        """Distance of the centre of mass from the body's joint along the leg, m, shape (6,)."""
+    @property
+    def inertia(self) -> FloatArray:
+        """Transverse moment of inertia about the centre of mass, kg m², shape (6,)."""
+
+@final
+class Actuator:
+    """``k(L) = β(A₁²/V₁ + A₂²/V₂)``, ``V₁ = V₁⁰ + A₁(L − L_min)``, ``V₂ = V₂⁰ + A₂(L_max − L)``,
+    in series with ``k_s`` if given."""
+
+    @property
+    def bulk_modulus(self) -> float:
+        """β, Pa."""
+    @property
+    def areas(self) -> tuple[float, float]:
+        """``(A₁, A₂)``, m²."""
+    @property
+    def dead_volumes(self) -> tuple[float, float]:
+        """``(V₁⁰, V₂⁰)``, m³."""
+    @property
+    def series_stiffness(self) -> float | None:
+        """``k_s``, N/m."""
+
+@final
+class Joints:
+    """Universal joints at the base, spherical joints at the platform."""
+
+    @property
+    def base(self) -> Joint: ...
+    @property
+    def platform(self) -> Joint: ...
+    @property
+    def is_free(self) -> bool: ...
+
+@final
+class Joint:
+    @property
+    def stiffness(self) -> FloatArray:
+        """``k_θ`` per leg, N m/rad, shape (6,)."""
+    @property
+    def damping(self) -> FloatArray:
+        """``c_θ`` per leg, N m s/rad, shape (6,)."""
+    @property
+    def is_free(self) -> bool: ...
 
 @final
 class Modes:
@@ -137,11 +223,16 @@ class Overdamping:
     @property
     def xi_req_s(self) -> float | None:
         """``2/μ_min``, s; None at a singular pose."""
+    @property
+    def damping_scale_req(self) -> float | None:
+        """The least common factor on every leg's damping (joints unchanged) that over-damps
+        the pose (Duffin); ``ξ_req/ξ`` when ``D = ξK``; None at a singular pose."""
 
 @final
 class Summary:
     """The sweep's summary: counts, the pose of smallest margin, the pose that needs the most
-    damping and the leg damping that over-damps every reachable pose (``Result.summary()``)."""
+    damping and the leg damping that over-damps every reachable pose, and the damping design
+    with the ``design`` column (``Result.summary()``)."""
     @staticmethod
     def _from_columns(
         platform: Platform,
@@ -152,6 +243,7 @@ class Summary:
         overdamped: npt.NDArray[np.bool_],
         margin: FloatArray,
         xi_req_s: FloatArray,
+        damping_scale_req: FloatArray | None = None,
     ) -> Summary: ...
     @staticmethod
     def _from_state(state: Any) -> Summary: ...
@@ -172,7 +264,16 @@ class Summary:
     def min_margin(self) -> float | None: ...
     @property
     def leg_damping_n_s_per_m(self) -> FloatArray | None:
-        """``δ = ξ·k`` per leg for the largest ``ξ`` required, shape (6,)."""
+        """``δ = ξ·k`` per leg for the largest ``ξ`` required, shape (6,); None unless ``k`` is constant."""
+    @property
+    def damping_scale_req(self) -> float | None:
+        """The largest ``damping_scale_req`` over the reachable poses; None without the ``design`` column."""
+    @property
+    def designed_leg_damping_n_s_per_m(self) -> FloatArray | None:
+        """``damping_scale_req`` times the legs' constant ``δᵢ``, N s/m, shape (6,)."""
+    @property
+    def designed_leg_xi_s(self) -> float | None:
+        """``damping_scale_req`` times the legs' ``ξ`` (s), when their damping is given as ``xi``."""
     def to_dict(self) -> dict[str, Any]:
         """As ``stewart-sweep summary --json`` (without ``grid``, ``frame``, ``platform``, ``files``)."""
     def __eq__(self, other: object, /) -> bool: ...
@@ -215,13 +316,26 @@ class Analysis:
     @property
     def inertia(self) -> FloatArray: ...
     @property
+    def damping_legs(self) -> FloatArray:
+        """The legs' part of ``D``, ``Σ δᵢ wᵢwᵢᵀ``, in the frame (``damping`` less the joints')."""
+    @property
+    def leg_stiffness(self) -> FloatArray:
+        """``kᵢ`` at the pose, N/m, shape (6,)."""
+    @property
+    def leg_damping(self) -> FloatArray:
+        """``δᵢ`` at the pose, N s/m, shape (6,)."""
+    @property
+    def damping_scale_req(self) -> float | None:
+        """As ``Overdamping.damping_scale_req``."""
+    @property
     def modes(self) -> Modes: ...
     @property
     def overdamping(self) -> Overdamping: ...
 
 @final
 class Platform:
-    """A Stewart platform: six spring-dashpot legs ``aᵢ → bᵢ``, a rigid payload, a home pose."""
+    """A Stewart platform: six spring-dashpot legs ``aᵢ → bᵢ`` (optionally with bodies and
+    ``k(L)``), a rigid payload, joints (free, or stiff and rubbing), a home pose."""
 
     @staticmethod
     def default() -> Platform: ...
@@ -230,7 +344,7 @@ class Platform:
         """TOML, or JSON if the extension is ``.json``."""
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> Platform:
-        """The platform file's fields (``name``, ``geometry``, ``payload``, ``legs``, ``home``)."""
+        """The platform file's fields (``name``, ``geometry``, ``payload``, ``legs``, ``joints``, ``home``)."""
     @staticmethod
     def from_json(s: str) -> Platform: ...
     @staticmethod
@@ -267,18 +381,30 @@ class Platform:
     @property
     def legs(self) -> Legs: ...
     @property
+    def joints(self) -> Joints: ...
+    @property
     def home(self) -> Pose: ...
+    @property
+    def proportional_xi(self) -> float | None:
+        """``ξ`` (s) when ``D = ξK`` at every pose: legs ``δᵢ = ξkᵢ`` and joints ``c_θ = ξk_θ``."""
+    @property
+    def is_ideal(self) -> bool:
+        """Massless legs of constant stiffness, free joints (the paper's model)."""
     def leg_lengths(self, pose: PoseLike) -> FloatArray:
         """m, shape (6,)."""
+    def leg_stiffness(self, pose: PoseLike, *, check_stroke: bool = True) -> FloatArray:
+        """``kᵢ`` at the pose (``k(L)`` with ``[legs.actuator]``), N/m, shape (6,)."""
+    def leg_damping(self, pose: PoseLike, *, check_stroke: bool = True) -> FloatArray:
+        """``δᵢ`` at the pose (``ξ·kᵢ`` with ``legs.xi``), N s/m, shape (6,)."""
     def reachable(self, pose: PoseLike) -> bool: ...
     def leg_wrenches(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """Columns ``(aᵢ×uᵢ; uᵢ)`` in ``frame``, shape (6, 6)."""
     def stiffness(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
-        """``K = Σ kᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
+        """``K = Σ kᵢ wᵢwᵢᵀ`` and the joints' stiffness, in ``frame``, shape (6, 6)."""
     def damping(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
-        """``D = Σ δᵢ wᵢwᵢᵀ`` in ``frame``, shape (6, 6)."""
+        """``D = Σ δᵢ wᵢwᵢᵀ`` and the joints' friction, in ``frame``, shape (6, 6)."""
     def inertia(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
-        """``N`` about the frame's origin, in ``frame``, shape (6, 6)."""
+        """``N`` (payload and legs' bodies) about the frame's origin, in ``frame``, shape (6, 6)."""
     def frame_matrix(self, pose: PoseLike, frame: FrameLike | None = None) -> FloatArray:
         """The frame at the pose as a 4×4 homogeneous matrix in the base frame."""
     def modes(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> Modes: ...

@@ -41,6 +41,8 @@ _SUMMARY_COLUMNS = (
     "margin",
     "xi_req_s",
 )
+# read by `Result.summary` too when the result has it (the `design` group)
+_DESIGN_COLUMN = "damping_scale_req"
 
 
 class Result(dict):  # type: ignore[type-arg]
@@ -150,7 +152,9 @@ class Result(dict):  # type: ignore[type-arg]
         """The sweep's :class:`Summary` of these rows (what ``stewart-sweep`` prints after a
         sweep, and ``stewart-sweep summary`` of its files): needs the columns ``pose_id``,
         ``x_m … yaw_deg``, ``reachable``, ``singular``, ``overdamped``, ``margin`` and
-        ``xi_req_s`` (all in the default columns), rows in pose-id order."""
+        ``xi_req_s`` (all in the default columns), rows in pose-id order. With the column
+        ``damping_scale_req`` (the ``design`` group) the summary has the damping design too
+        (``Summary.damping_scale_req``, the design line of ``str(summary)``)."""
         missing = [c for c in _SUMMARY_COLUMNS if c not in self]
         if missing:
             raise StewartError(
@@ -173,6 +177,7 @@ class Result(dict):  # type: ignore[type-arg]
             filled("overdamped", False, bool),
             filled("margin", _np.nan, _np.float64),
             filled("xi_req_s", _np.nan, _np.float64),
+            filled(_DESIGN_COLUMN, _np.nan, _np.float64) if _DESIGN_COLUMN in self else None,
         )
 
     def to_pandas(self, dtype_backend: Literal["numpy_nullable", "pyarrow"] = "numpy_nullable") -> pandas.DataFrame:

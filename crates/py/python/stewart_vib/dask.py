@@ -121,7 +121,9 @@ def sweep_to_parquet(
     than :data:`SHARD_POSES` poses. ``platform`` defaults to the default platform, ``columns``
     to the default columns, ``frame`` to ``"com"``. The summary needs ``reachable``,
     ``singular``, ``overdamped``, ``margin`` and ``xi_req_s``: they are computed even when
-    ``columns`` leaves them out of the files. A folder that already holds ``shard=*``
+    ``columns`` leaves them out of the files. When ``columns`` asks for
+    ``damping_scale_req`` (the ``design`` group), the summary has the damping design too,
+    as ``stewart-sweep summary PATH`` of the folder has. A folder that already holds ``shard=*``
     entries is an error unless ``overwrite=True``, which removes those entries first.
 
     Any bad argument raises ``StewartError`` (or ``TypeError``) before a task is sent; a
