@@ -23,12 +23,15 @@ DEFAULT = [
     "f_min_hz", "f_max_hz", "zeta_min", "decay_min_per_s", "min_eig", "margin", "overdamped", "xi_req_s",
 ]  # fmt: skip
 LEGS = [f"l{i}_m" for i in range(1, 7)]
+LEG_STIFFNESS = [f"k{i}_n_per_m" for i in range(1, 7)]  # the legs group's computed columns
 MODES = [f"f{i}_hz" for i in range(1, 7)] + [f"zeta{i}" for i in range(1, 7)] + [f"h{i}_m" for i in range(1, 7)]
+DESIGN = ["damping_scale_req"]
+ALL = DEFAULT + LEGS + LEG_STIFFNESS + MODES + DESIGN
 
 
 def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
     """The columns, built by a Python loop over the per-pose methods (None = null)."""
-    out: dict[str, list] = {c: [] for c in DEFAULT + LEGS + MODES}
+    out: dict[str, list] = {c: [] for c in ALL}
     for i, pose in enumerate(poses):
         out["pose_id"].append(i)
         for name, v in zip(DEFAULT[1:7], [*pose[:3], *np.degrees(pose[3:])]):
@@ -38,7 +41,7 @@ def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
         for name, v in zip(LEGS, p.leg_lengths(pose)):
             out[name].append(v)
         if not reach:
-            for name in DEFAULT[8:] + MODES:
+            for name in DEFAULT[8:] + LEG_STIFFNESS + MODES + DESIGN:
                 out[name].append(None)
             continue
         a = p.analyze(pose, frame=frame)
@@ -56,6 +59,8 @@ def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
             "xi_req_s": o.xi_req_s,
         }
         values.update(zip(MODES, [*f, *m.damping_ratios, *m.pitches]))
+        values.update(zip(LEG_STIFFNESS, p.leg_stiffness(pose)))
+        values["damping_scale_req"] = o.damping_scale_req
         for name, v in values.items():
             out[name].append(v)
     return out
@@ -81,7 +86,7 @@ def test_evaluate_equals_a_loop_over_the_per_pose_methods(rng, damping):
     for frame in ["com", "base", random_frame(rng)]:
         got = p.evaluate(poses, frame=frame, columns="all")
         want = expected_rows(p, poses, frame)
-        assert list(got) == DEFAULT + LEGS + MODES
+        assert list(got) == ALL
         reach = np.asarray(want["reachable"])
         assert 0 < reach.sum() < len(poses), "the stroke must leave some poses unreachable"
         for name in got:
@@ -117,8 +122,10 @@ def test_default_columns_and_types():
     assert_array_equal(r["yaw_deg"], np.tile([-10.0, 0.0, 10.0], 3))
     assert_array_equal(r["z_m"], 0.6)
     names = [n for n, _, _ in sv.column_info(["legs", "f3_hz"])]
-    assert names == DEFAULT[:7] + LEGS + ["f3_hz"]
-    assert [n for n, _, _ in sv.column_info("default,legs")] == DEFAULT + LEGS
+    assert names == DEFAULT[:7] + LEGS + LEG_STIFFNESS + ["f3_hz"]
+    assert [n for n, _, _ in sv.column_info("default,legs")] == DEFAULT + LEGS + LEG_STIFFNESS
+    assert [n for n, _, _ in sv.column_info("design")] == DEFAULT[:7] + DESIGN
+    assert [n for n, _, _ in sv.column_info("all")] == ALL
 
 
 def test_sweep_equals_evaluate_of_the_same_poses():

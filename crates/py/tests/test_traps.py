@@ -201,7 +201,7 @@ def test_columns_gives_the_pose_columns_and_what_was_asked(rng):
     assert list(e) == ["pose_id", *POSE_COLUMNS, "l3_m", "f2_hz"]  # canonical order
     assert_allclose(e["l3_m"], [P.leg_lengths(q)[2] for q in poses], rtol=1e-12)
     s = P.sweep("x=-0.1:0.1:3", columns="legs")
-    assert list(s) == ["pose_id", *POSE_COLUMNS, *[f"l{i}_m" for i in range(1, 7)]]
+    assert list(s) == ["pose_id", *POSE_COLUMNS, *[f"l{i}_m" for i in range(1, 7)], *[f"k{i}_n_per_m" for i in range(1, 7)]]
     default = [n for n, _, _ in sv.column_info()]
     assert list(P.sweep("x=0", columns="default")) == default == list(P.sweep("x=0"))
     assert list(P.sweep("x=0", columns="default,legs"))[: len(default)] == default
