@@ -80,17 +80,33 @@ def test_summary_is_the_numpy_summary_and_merges_over_shards(seed, damping):
     assert pickle.loads(pickle.dumps(s)) == s
 
 
-def test_summary_prints_what_the_cli_prints(tmp_path):
+@pytest.mark.parametrize("design", [False, True], ids=["default", "design"])
+def test_summary_prints_what_the_cli_prints(tmp_path, design):
+    """The report after a sweep, and `stewart-sweep summary` (text and --json) of its map;
+    with `--columns design` (the CLI adds the default columns) the damping design too."""
     out = tmp_path / "map.parquet"
+    extra = ["--columns", "design"] if design else []
     run = subprocess.run(
-        [str(sweep_binary()), "--grid", GRID, "--out", str(out)], check=True, capture_output=True, text=True
+        [str(sweep_binary()), "--grid", GRID, *extra, "--out", str(out)], check=True, capture_output=True, text=True
     )
     lines = run.stderr.splitlines()
     timing = next(i for i, line in enumerate(lines) if line.endswith("poses/s"))
-    summary = sv.sweep(GRID).summary()
+    summary = sv.sweep(GRID, columns="default,design" if design else None).summary()
     assert str(summary).splitlines() == lines[:timing]
+    assert any(line.startswith("damping design: ") for line in lines[:timing]) == design
+    assert (summary.damping_scale_req is not None) == design
     # and the map the CLI wrote, read back, summarises to the same
     assert sv.read_map(out).summary() == summary
+    # as `stewart-sweep summary` of the file says it, in text and as JSON
+    text = subprocess.run([str(sweep_binary()), "summary", str(out)], check=True, capture_output=True, text=True)
+    assert text.stdout == str(summary)
+    run = subprocess.run(
+        [str(sweep_binary()), "summary", str(out), "--json"], check=True, capture_output=True, text=True
+    )
+    cli = json.loads(run.stdout)
+    assert {key: cli[key] for key in summary.to_dict()} == summary.to_dict()
+    assert (cli["max_damping_scale_req"] is not None) == design
+    assert (cli["designed_leg_damping_n_s_per_m"] is not None) == design
 
 
 def test_summary_errors():
@@ -152,12 +168,13 @@ def test_dask_map_is_the_single_machine_sweep(tmp_path, dask_temp):
     platform = sv.Platform.from_dict(random_platform_dict(np.random.default_rng(5)))
     folder = tmp_path / "map"
     n = 4
+    columns = "default,design"  # the summary keeps the damping design of the design column
     with (
         LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster,
         Client(cluster) as client,
     ):
         assert sorted(client.nthreads().values()) == [1, 1]
-        summary = sweep_to_parquet(client, folder, GRID, platform=platform, shards=n)
+        summary = sweep_to_parquet(client, folder, GRID, platform=platform, columns=columns, shards=n)
         # everything this started listens on the loopback interface only
         procs = [me, *me.children(recursive=True)]
         sockets = [c for proc in procs for c in listening(proc)]
@@ -180,11 +197,13 @@ def test_dask_map_is_the_single_machine_sweep(tmp_path, dask_temp):
     assert names == [f"shard={k}/part.parquet" for k in range(1, n + 1)]
     for k in range(1, n + 1):
         md = {k_.decode(): v.decode() for k_, v in pq.read_metadata(shard_path(folder, k, n)).metadata.items()}
-        expected = platform.sweep_metadata(GRID, shard=(k, n))
+        expected = platform.sweep_metadata(GRID, shard=(k, n), columns=columns)
         assert {key: md[key] for key in expected} == expected
 
-    assert summary == platform.sweep(GRID).summary()
-    whole = sv.sweep_table(GRID, platform=platform)
+    assert summary == platform.sweep(GRID, columns=columns).summary()
+    assert summary.damping_scale_req is not None and summary.designed_leg_damping_n_s_per_m is not None
+    whole = sv.sweep_table(GRID, platform=platform, columns=columns)
+    assert "damping_scale_req" in whole.column_names
     ids = whole.column("pose_id").to_numpy()
     ends = [int(platform.sweep_metadata(GRID, shard=(k, n))["stewart_vib.pose_ids"].split("..")[1]) for k in range(1, n + 1)]
     expected_shard = np.searchsorted(ends, ids, side="right") + 1
@@ -202,6 +221,7 @@ def test_dask_map_is_the_single_machine_sweep(tmp_path, dask_temp):
     )
     cli = json.loads(run.stdout)
     assert {key: cli[key] for key in summary.to_dict()} == summary.to_dict()
+    assert cli["max_damping_scale_req"]["value"] == summary.damping_scale_req
     assert [f["shard"] for f in cli["files"]] == [f"{k}/{n}" for k in range(1, n + 1)]
 
 
