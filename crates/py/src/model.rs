@@ -260,7 +260,11 @@ impl PyLegMass {
         self.0.is_zero()
     }
     fn __repr__(&self) -> String {
-        format!("LegMass(lower={}, upper={})", PyLegBody(*self.0.lower()).__repr__(), PyLegBody(*self.0.upper()).__repr__())
+        format!(
+            "LegMass(lower={}, upper={})",
+            PyLegBody(*self.0.lower()).__repr__(),
+            PyLegBody(*self.0.upper()).__repr__()
+        )
     }
 }
 
@@ -353,7 +357,11 @@ impl PyJoints {
         self.0.is_free()
     }
     fn __repr__(&self) -> String {
-        format!("Joints(base={}, platform={})", PyJoint(*self.0.base()).__repr__(), PyJoint(*self.0.platform()).__repr__())
+        format!(
+            "Joints(base={}, platform={})",
+            PyJoint(*self.0.base()).__repr__(),
+            PyJoint(*self.0.platform()).__repr__()
+        )
     }
 }
 

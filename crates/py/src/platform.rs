@@ -114,7 +114,11 @@ impl PyPlatform {
         }
         let value = to_json_value(d, "platform dict")?;
         let file: PlatformFile = serde_json::from_value(value).map_err(|e| {
-            invalid("platform dict", e, "must have the platform file's fields (name, geometry, payload, legs, joints, home)")
+            invalid(
+                "platform dict",
+                e,
+                "must have the platform file's fields (name, geometry, payload, legs, joints, home)",
+            )
         })?;
         Ok(PyPlatform { inner: Platform::from_file(file).or_raise()? })
     }

@@ -17,12 +17,7 @@ type BasisState = (Option<[f64; 6]>, Option<[f64; 6]>, Option<f64>, Option<f64>)
 
 /// The pickled state: counts, first singular pose, the three extremes (margin, ξ required,
 /// design factor), the legs' damping basis.
-type State = (
-    (u64, u64, u64, u64),
-    Option<(u64, [f64; 6])>,
-    (ExtremeState, ExtremeState, ExtremeState),
-    BasisState,
-);
+type State = ((u64, u64, u64, u64), Option<(u64, [f64; 6])>, (ExtremeState, ExtremeState, ExtremeState), BasisState);
 
 /// The summary of a sweep (or of its shards, merged): counts of reachable, over-damped and
 /// singular poses, the pose of smallest margin, the pose that needs the most damping and
@@ -238,7 +233,8 @@ impl PySummary {
     #[staticmethod]
     #[allow(clippy::large_types_passed_by_value)] // pyo3 extracts the tuple by value
     fn _from_state(state: State) -> Self {
-        let ((poses, reachable, overdamped, singular), first_singular, (min_margin, max_xi_req, max_scale), basis) = state;
+        let ((poses, reachable, overdamped, singular), first_singular, (min_margin, max_xi_req, max_scale), basis) =
+            state;
         let mut summary = Summary::default();
         summary.poses = poses;
         summary.reachable = reachable;
