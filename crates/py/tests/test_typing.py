@@ -53,3 +53,12 @@ def test_a_misspelt_frame_does_not_type_check(checker, tmp_path):
     bad.write_text('import stewart_vib as sv\n\nsv.Platform.default().stiffness([0, 0, 0.6, 0, 0, 0], frame="wrold")\n')
     r = checker(bad)
     assert r.returncode != 0 and "wrold" in (r.stdout + r.stderr), r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("checker", [mypy, pyright], ids=["mypy", "basedpyright"])
+def test_the_constant_leg_stiffness_is_optional_to_the_type_checker(checker, tmp_path):
+    """`Legs.stiffness` is None for a cylinder's k(L): indexing it unchecked does not type-check."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("import stewart_vib as sv\n\nk0 = sv.Platform.default().legs.stiffness[0]\n")
+    r = checker(bad)
+    assert r.returncode != 0 and "None" in (r.stdout + r.stderr), r.stdout + r.stderr

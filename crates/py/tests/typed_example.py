@@ -27,6 +27,25 @@ def per_pose(p: sv.Platform) -> float:
     return float(k[0, 0] + m.frequencies_hz[0] + a.condition_number + (xi or 0.0))
 
 
+def struts(p: sv.Platform) -> float:
+    """Real struts: optional constant k and δ, leg bodies, a cylinder, joints, the design."""
+    pose = p.home
+    k = p.legs.stiffness
+    k_at: npt.NDArray[np.float64] = p.leg_stiffness(pose) if k is None else k
+    mass: sv.LegMass | None = p.legs.mass
+    lower = 0.0 if mass is None else float(mass.lower.mass.sum())
+    cylinder: sv.Actuator | None = p.legs.actuator
+    a1, _a2 = (0.0, 0.0) if cylinder is None else cylinder.areas
+    joint: sv.Joint = p.joints.base
+    scale: float | None = p.overdamping(pose).damping_scale_req
+    summary = p.sweep("x=-0.1:0.1:3", columns=["default", "design"]).summary()
+    design = summary.designed_leg_damping_n_s_per_m
+    return float(
+        k_at[0] + lower + a1 + joint.stiffness[0] + (scale or 0.0) + (0.0 if design is None else design[0])
+        + (p.proportional_xi or 0.0) + (summary.damping_scale_req or 0.0)
+    )
+
+
 def tables(p: sv.Platform) -> int:
     r = p.evaluate(np.zeros((2, 6)) + [0, 0, 0.6, 0, 0, 0], degrees=True)
     grid = sv.Grid("x=-0.1:0.1:3", p)
@@ -35,4 +54,4 @@ def tables(p: sv.Platform) -> int:
 
 if __name__ == "__main__":
     p = sv.Platform.default()
-    print(softest_pose(p, "x=-0.1:0.1:5"), per_pose(p), tables(p))
+    print(softest_pose(p, "x=-0.1:0.1:5"), per_pose(p), struts(p), tables(p))
