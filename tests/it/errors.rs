@@ -21,6 +21,12 @@ position = [0.0, 0.0, 0.6]
 rpy_deg = [0.0, 0.0, 0.0]
 "#;
 
+/// A cylinder on the legs, appended after the file (its table is `[legs.actuator]`).
+const ACTUATOR: &str = "\n[legs.actuator]\nbulk_modulus = 1.5e9\nareas = [2.0e-3, 1.2e-3]\ndead_volumes = [2.0e-5, 2.0e-5]\n";
+
+/// Leg bodies, appended after the file.
+const MASS: &str = "\n[legs.mass]\nlower = { mass = 0.1, com = 0.025, inertia = 2e-5 }\nupper = { mass = 0.1, com = 0.025, inertia = 2e-5 }\n";
+
 fn with(from: &str, to: &str) -> String {
     assert!(GOOD.contains(from), "test bug: {from:?} not in the file");
     GOOD.replacen(from, to, 1)
@@ -111,6 +117,50 @@ fn every_bad_platform_file_names_its_field_and_value() {
             "home below the stroke",
             with("length_min = 0.55", "length_min = 0.7"),
             &["home:", "leg 1 is 0.6", "legs.length_min 0.7 m"],
+        ),
+        // real struts and joints
+        ("both stiffness and a cylinder", format!("{GOOD}{ACTUATOR}"), &["legs.stiffness", "not both"]),
+        (
+            "neither stiffness nor a cylinder",
+            with("stiffness = 2.0e7\n", ""),
+            &["legs.stiffness", "missing", "[legs.actuator]"],
+        ),
+        (
+            "a cylinder without a stroke",
+            with("stiffness = 2.0e7\n", "").replace("length_min = 0.55\n", "") + ACTUATOR,
+            &["legs.actuator", "length_min"],
+        ),
+        (
+            "a zero dead volume",
+            with("stiffness = 2.0e7\n", "") + &ACTUATOR.replace("[2.0e-5, 2.0e-5]", "[2.0e-5, 0.0]"),
+            &["legs.actuator.dead_volumes[1]", "> 0"],
+        ),
+        ("both damping and xi", with("damping = 8.0e4", "damping = 8.0e4\nxi = 4e-3"), &["legs.xi", "not both"]),
+        ("a negative xi", with("damping = 8.0e4", "xi = -4e-3"), &["legs.xi", "-0.004"]),
+        (
+            "a negative body mass",
+            format!("{GOOD}{}", MASS.replace("mass = 0.1,", "mass = -0.1,")),
+            &["legs.mass.lower.mass[0]", "-0.1"],
+        ),
+        (
+            "a body's centre beyond the shortest leg",
+            format!("{GOOD}{}", MASS.replace("com = 0.025", "com = [0.025, 0.025, 0.6, 0.025, 0.025, 0.025]")),
+            &["legs.mass.lower.com[2]", "0.6 m", "legs.length_min 0.55"],
+        ),
+        (
+            "five body inertias",
+            format!("{GOOD}{}", MASS.replace("inertia = 2e-5 }", "inertia = [2e-5, 2e-5, 2e-5, 2e-5, 2e-5] }")),
+            &["legs.mass.lower.inertia", "5 values"],
+        ),
+        (
+            "a negative joint friction",
+            format!("{GOOD}\n[joints]\nplatform = {{ damping = [1.0, 1.0, 1.0, -2.0, 1.0, 1.0] }}\n"),
+            &["joints.platform.damping[3]", "-2"],
+        ),
+        (
+            "an unknown joint key",
+            format!("{GOOD}\n[joints]\nbase = {{ friction = 1.0 }}\n"),
+            &["unknown field", "friction"],
         ),
     ];
     for (what, text, needles) in cases {
