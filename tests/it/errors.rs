@@ -22,7 +22,8 @@ rpy_deg = [0.0, 0.0, 0.0]
 "#;
 
 /// A cylinder on the legs, appended after the file (its table is `[legs.actuator]`).
-const ACTUATOR: &str = "\n[legs.actuator]\nbulk_modulus = 1.5e9\nareas = [2.0e-3, 1.2e-3]\ndead_volumes = [2.0e-5, 2.0e-5]\n";
+const ACTUATOR: &str =
+    "\n[legs.actuator]\nbulk_modulus = 1.5e9\nareas = [2.0e-3, 1.2e-3]\ndead_volumes = [2.0e-5, 2.0e-5]\n";
 
 /// Leg bodies, appended after the file.
 const MASS: &str = "\n[legs.mass]\nlower = { mass = 0.1, com = 0.025, inertia = 2e-5 }\nupper = { mass = 0.1, com = 0.025, inertia = 2e-5 }\n";
