@@ -55,7 +55,6 @@ use crate::frame::FrameChoice;
 use crate::math::{Mat6, Vec3};
 use crate::platform::{Actuator, LegMass, LegStiffness, Payload, Platform};
 use crate::pose::Pose;
-use crate::screw::skew;
 use extreme::kernel_lanes;
 pub(crate) use lanes::Isa;
 use lanes::{F, M, MAX_LANES};
@@ -175,7 +174,7 @@ impl Kernel {
         Some(Kernel {
             xi,
             k,
-            bodies: p.legs.mass().filter(|m| !m.is_zero()).map(|m| Bodies::new(m, &b_com)),
+            bodies: p.legs.mass().filter(|m| !m.is_zero()).map(|m| Bodies::new(m, &b_com, p.legs.length_min)),
             b_com,
             d,
             inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),
@@ -190,8 +189,8 @@ impl Kernel {
     /// beyond the leg. The driver checks every pose before it makes it a live lane.
     pub(crate) fn check(&self, lengths: &[f64; 6]) -> Result<()> {
         match &self.bodies {
-            Some(b) => b.mass.check_within(lengths),
-            None => Ok(()),
+            Some(b) if b.needs_check => b.mass.check_within(lengths),
+            _ => Ok(()),
         }
     }
 
@@ -259,6 +258,7 @@ impl Kernel {
         let ks = self.k.lanes(s, &located.lengths);
         let mut k: Lower<S> = [[zero; 6]; 6];
         let mut n: Lower<S> = [[zero; 6]; 6];
+        let mut moments: Moments<S> = [zero; 10];
         for (i, l) in located.legs.iter().enumerate() {
             let b = self.b_com[i];
             let inv = F::splat(s, 1.0) / located.lengths[i];
@@ -274,13 +274,14 @@ impl Kernel {
                 }
             }
             if let Some(bodies) = &self.bodies {
-                bodies.add_leg(s, i, inv, &w, &mut n);
+                bodies.add_leg(s, i, inv, &w, &mut n, &mut moments);
             }
         }
         let mut a: Lower<S> = [[zero; 6]; 6];
         let mut m: Lower<S> = [[zero; 6]; 6];
         let xi2 = self.xi * self.xi;
         if self.bodies.is_some() {
+            add_point_masses(&moments, &mut n);
             for r in 0..6 {
                 n[r][r] = n[r][r] + self.d[r];
             }
@@ -406,116 +407,172 @@ impl Fluid {
 /// `J_bᵀ M_eff J_b = βᵢ(L)·Pᵢ + (αᵢ − βᵢ) wᵢwᵢᵀ` to `N`, with `Pᵢ = J_bᵀJ_b` the unit point
 /// mass at the platform joint `b'ᵢ` (constant in the com frame), `wᵢ = J_bᵀuᵢ` the leg's
 /// unit wrench, `αᵢ = m₂` and `βᵢ = (m₁r₁² + I₁ + I₂)/L² + m₂(1 − r₂/L)²`.
+///
+/// `Pᵢ = [[|b|²I − bbᵀ, [b]×], [[b]×ᵀ, I]]` is linear in `(1, b, bbᵀ)`, so `Σ βᵢPᵢ` is
+/// assembled from the ten sums `Σβᵢ`, `Σβᵢbᵢ`, `Σβᵢbᵢbᵢᵀ` ([`Moments`]) instead of six
+/// 6×6 matrices.
 #[derive(Clone, Debug)]
 struct Bodies {
     /// For [`Kernel::check`].
     mass: LegMass,
+    /// Whether a reachable pose can have a body's centre beyond its leg: not with a
+    /// `legs.length_min` at or above every centre (what `Legs` enforces when it is given).
+    needs_check: bool,
     /// `αᵢ = m₂`.
     alpha: [f64; 6],
     /// `m₁r₁² + I₁ + I₂`.
     transverse: [f64; 6],
     /// `r₂`.
     upper_com: [f64; 6],
-    /// `Pᵢ` (lower triangles).
-    point: [[[f64; 6]; 6]; 6],
+    /// `(1, x, y, z, xx, xy, xz, yy, yz, zz)` of each `b'ᵢ = (x, y, z)`.
+    joint_moments: [[f64; 10]; 6],
 }
 
+/// `Σβᵢ(1, bᵢ, bᵢbᵢᵀ)` per lane, in [`Bodies::joint_moments`]' order.
+type Moments<S> = [F<S>; 10];
+
 impl Bodies {
-    fn new(mass: &LegMass, b_com: &[Vec3; 6]) -> Self {
+    fn new(mass: &LegMass, b_com: &[Vec3; 6], length_min: Option<f64>) -> Self {
         let (lo, up) = (mass.lower(), mass.upper());
-        let point = b_com.map(|b| {
-            // [[−[b]×², [b]×], [[b]×ᵀ, I]], as in `LegMass::inertia_base`
-            let bx = skew(&b);
-            let mut p = Mat6::identity();
-            p.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-bx * bx));
-            p.fixed_view_mut::<3, 3>(0, 3).copy_from(&bx);
-            p.fixed_view_mut::<3, 3>(3, 0).copy_from(&bx.transpose());
-            std::array::from_fn(|r| std::array::from_fn(|c| if c <= r { p[(r, c)] } else { 0.0 }))
-        });
+        let within = |l: f64| lo.com().iter().chain(up.com()).all(|&c| c <= l);
         Bodies {
             mass: *mass,
+            needs_check: !length_min.is_some_and(within),
             alpha: *up.mass(),
             transverse: std::array::from_fn(|i| {
                 lo.mass()[i] * lo.com()[i] * lo.com()[i] + lo.inertia()[i] + up.inertia()[i]
             }),
             upper_com: *up.com(),
-            point,
+            joint_moments: b_com
+                .map(|b| [1.0, b.x, b.y, b.z, b.x * b.x, b.x * b.y, b.x * b.z, b.y * b.y, b.y * b.z, b.z * b.z]),
         }
     }
 
-    /// Add leg `i`'s `βᵢPᵢ + (αᵢ − βᵢ) wᵢwᵢᵀ` to `n` (lower triangle), `inv_length = 1/L`.
-    /// `Pᵢ`'s structural zeros and ones are skipped (the loops unroll: decided at compile
-    /// time).
+    /// Add leg `i`'s `(αᵢ − βᵢ) wᵢwᵢᵀ` to `n` (lower triangle) and its `βᵢ(1, bᵢ, bᵢbᵢᵀ)`
+    /// to `moments`; `inv_length = 1/L`.
     #[inline(always)]
-    fn add_leg<S: Simd>(&self, s: S, i: usize, inv_length: F<S>, w: &[F<S>; 6], n: &mut Lower<S>) {
+    fn add_leg<S: Simd>(
+        &self,
+        s: S,
+        i: usize,
+        inv_length: F<S>,
+        w: &[F<S>; 6],
+        n: &mut Lower<S>,
+        moments: &mut Moments<S>,
+    ) {
         let t = F::splat(s, 1.0) - inv_length * self.upper_com[i];
         let beta = inv_length * inv_length * self.transverse[i] + t * t * self.alpha[i];
         let gamma = F::splat(s, self.alpha[i]) - beta;
-        let p = &self.point[i];
         for r in 0..6 {
             let gw = w[r] * gamma;
             for c in 0..=r {
-                let mut v = n[r][c] + gw * w[c];
-                if r < 3 || (c < 3 && c + 3 != r) {
-                    // the moment block |b|²I − bbᵀ, and [b]×ᵀ off its zero diagonal
-                    v = v + beta * p[r][c];
-                } else if r == c {
-                    // the force block: I
-                    v = v + beta;
-                }
-                n[r][c] = v;
+                n[r][c] = n[r][c] + gw * w[c];
             }
         }
+        for k in 0..10 {
+            moments[k] = moments[k] + beta * self.joint_moments[i][k];
+        }
+    }
+}
+
+/// Add `Σ βᵢPᵢ` from its [`Moments`] `(s₀, s₁, s₂)` to `n` (lower triangle):
+/// `[[tr(s₂)I − s₂, [s₁]×], [[s₁]×ᵀ, s₀I]]`.
+#[inline(always)]
+fn add_point_masses<S: Simd>(m: &Moments<S>, n: &mut Lower<S>) {
+    let [s0, x, y, z, xx, xy, xz, yy, yz, zz] = *m;
+    n[0][0] = n[0][0] + (yy + zz);
+    n[1][0] = n[1][0] - xy;
+    n[1][1] = n[1][1] + (xx + zz);
+    n[2][0] = n[2][0] - xz;
+    n[2][1] = n[2][1] - yz;
+    n[2][2] = n[2][2] + (xx + yy);
+    // [s₁]×ᵀ = −[s₁]×: rows (0, z, −y), (−z, 0, x), (y, −x, 0)
+    n[3][1] = n[3][1] + z;
+    n[3][2] = n[3][2] - y;
+    n[4][0] = n[4][0] - z;
+    n[4][2] = n[4][2] + x;
+    n[5][0] = n[5][0] + y;
+    n[5][1] = n[5][1] - x;
+    for r in 3..6 {
+        n[r][r] = n[r][r] + s0;
     }
 }
 
 /// `A = L⁻¹ K L⁻ᵀ` for the Cholesky factor `N = LLᵀ`, in every lane (lower triangles):
 /// `K s = μ² N s` as the symmetric `A z = μ² z`, `z = Lᵀs`. Two triangular solves,
 /// `X = L⁻¹K` and `A = L⁻¹Xᵀ`, the second only below the diagonal (the entries above
-/// from the symmetry). A lane whose `N` is not positive definite (a discarded one) gets
-/// NaN, never a panic.
+/// from the symmetry). One call per column or row with a constant index, so that every
+/// loop has constant bounds and is unrolled (as `tridiagonal::reflect`). A lane whose `N`
+/// is not positive definite (a discarded one) gets NaN, never a panic.
 #[inline(always)]
 fn congruence<S: Simd>(s: S, k: &Lower<S>, n: &Lower<S>) -> Lower<S> {
     let zero = F::splat(s, 0.0);
     let mut l: Lower<S> = [[zero; 6]; 6];
     let mut inv = [zero; 6];
-    for j in 0..6 {
-        let mut d = n[j][j];
-        for q in 0..j {
-            d = d - l[j][q] * l[j][q];
-        }
-        inv[j] = F::splat(s, 1.0) / d.sqrt();
-        for i in j + 1..6 {
-            let mut x = n[i][j];
-            for q in 0..j {
-                x = x - l[i][q] * l[j][q];
-            }
-            l[i][j] = x * inv[j];
-        }
-    }
+    cholesky_column::<S, 0>(s, n, &mut l, &mut inv);
+    cholesky_column::<S, 1>(s, n, &mut l, &mut inv);
+    cholesky_column::<S, 2>(s, n, &mut l, &mut inv);
+    cholesky_column::<S, 3>(s, n, &mut l, &mut inv);
+    cholesky_column::<S, 4>(s, n, &mut l, &mut inv);
+    cholesky_column::<S, 5>(s, n, &mut l, &mut inv);
     let mut x = [[zero; 6]; 6];
-    for c in 0..6 {
-        for r in 0..6 {
-            let mut v = if c <= r { k[r][c] } else { k[c][r] };
-            for q in 0..r {
-                v = v - l[r][q] * x[q][c];
-            }
-            x[r][c] = v * inv[r];
-        }
-    }
+    forward_row::<S, 0>(k, &l, &inv, &mut x);
+    forward_row::<S, 1>(k, &l, &inv, &mut x);
+    forward_row::<S, 2>(k, &l, &inv, &mut x);
+    forward_row::<S, 3>(k, &l, &inv, &mut x);
+    forward_row::<S, 4>(k, &l, &inv, &mut x);
+    forward_row::<S, 5>(k, &l, &inv, &mut x);
     let mut a: Lower<S> = [[zero; 6]; 6];
-    for c in 0..6 {
-        for r in c..6 {
-            let mut v = x[c][r];
-            for q in 0..r {
-                // A[q][c], above the diagonal for q < c: A[c][q], found in column q
-                let z = if q < c { a[c][q] } else { a[q][c] };
-                v = v - l[r][q] * z;
-            }
-            a[r][c] = v * inv[r];
-        }
-    }
+    congruence_row::<S, 0>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 1>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 2>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 3>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 4>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 5>(&x, &l, &inv, &mut a);
     a
+}
+
+/// Column `J` of the Cholesky factor (below the diagonal) and `1/L[J][J]`.
+#[inline(always)]
+fn cholesky_column<S: Simd, const J: usize>(s: S, n: &Lower<S>, l: &mut Lower<S>, inv: &mut [F<S>; 6]) {
+    let mut d = n[J][J];
+    for q in 0..J {
+        d = d - l[J][q] * l[J][q];
+    }
+    inv[J] = F::splat(s, 1.0) / d.sqrt();
+    for i in J + 1..6 {
+        let mut v = n[i][J];
+        for q in 0..J {
+            v = v - l[i][q] * l[J][q];
+        }
+        l[i][J] = v * inv[J];
+    }
+}
+
+/// Row `R` of `X = L⁻¹K` (`K` symmetric, from its lower triangle).
+#[inline(always)]
+fn forward_row<S: Simd, const R: usize>(k: &Lower<S>, l: &Lower<S>, inv: &[F<S>; 6], x: &mut [[F<S>; 6]; 6]) {
+    for c in 0..6 {
+        let mut v = if c <= R { k[R][c] } else { k[c][R] };
+        for q in 0..R {
+            v = v - l[R][q] * x[q][c];
+        }
+        x[R][c] = v * inv[R];
+    }
+}
+
+/// Row `R` of `A = L⁻¹Xᵀ` below the diagonal: `A[R][c] = (X[c][R] − Σ_q L[R][q] A[q][c]) / L[R][R]`,
+/// `A[q][c]` above the diagonal (`q < c`) read as `A[c][q]`.
+#[inline(always)]
+fn congruence_row<S: Simd, const R: usize>(x: &[[F<S>; 6]; 6], l: &Lower<S>, inv: &[F<S>; 6], a: &mut Lower<S>) {
+    for c in 0..=R {
+        let mut v = x[c][R];
+        for q in 0..R {
+            let z = if q < c { a[c][q] } else { a[q][c] };
+            v = v - l[R][q] * z;
+        }
+        a[R][c] = v * inv[R];
+    }
 }
 
 /// `Yⱼᵀ Mⱼ Yⱼ` in every lane `j` with a `Y` (scalar: another frame than com is rare).
@@ -586,6 +643,32 @@ mod tests {
                     isa.dispatch(FluidBits { fluid: &f, actuator: &a, lengths: &lengths });
                 }
             }
+        }
+    }
+
+    /// [`add_point_masses`] of one joint's moments is `J_bᵀJ_b` as `LegMass::inertia_base`
+    /// writes it: `[[−[b]×², [b]×], [[b]×ᵀ, I]]`.
+    #[test]
+    fn point_mass_moments_are_the_unit_point_mass() {
+        let s = Scalar::new();
+        let mass = LegMass::new(
+            crate::platform::LegBody::new("lower", [1.0; 6], [0.1; 6], [0.0; 6]).unwrap(),
+            crate::platform::LegBody::new("upper", [1.0; 6], [0.1; 6], [0.0; 6]).unwrap(),
+        );
+        let joints =
+            [Vec3::new(0.3, -0.2, 0.05), Vec3::new(-0.1, 0.25, -0.4), Vec3::zeros(), Vec3::x(), Vec3::y(), Vec3::z()];
+        let bodies = Bodies::new(&mass, &joints, None);
+        for (i, b) in joints.iter().enumerate() {
+            let bx = crate::screw::skew(b);
+            let mut want = Mat6::identity();
+            want.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-bx * bx));
+            want.fixed_view_mut::<3, 3>(0, 3).copy_from(&bx);
+            want.fixed_view_mut::<3, 3>(3, 0).copy_from(&bx.transpose());
+            let moments = bodies.joint_moments[i].map(|m| F::splat(s, m));
+            let mut n: Lower<Scalar> = [[F::splat(s, 0.0); 6]; 6];
+            add_point_masses(&moments, &mut n);
+            let got = tridiagonal::lane_matrix(&n, 0);
+            assert!((got - want).abs().max() <= 1e-15, "joint {i}: {got} vs {want}");
         }
     }
 
