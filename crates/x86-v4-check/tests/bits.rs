@@ -2,11 +2,12 @@
 //! kernel caps its instruction set at AVX2, so the 8-lane instance is never instantiated —
 //! and gives the default build's bits: the rows of a small sweep evaluated here equal,
 //! bit for bit, the CSV that the default build of `stewart-sweep` writes (its path in
-//! `STEWART_SWEEP_BIN`, set by `scripts/test.sh`; CSV floats are shortest round-trip).
+//! `STEWART_SWEEP_BIN`, set by `scripts/test.sh`; CSV floats are shortest round-trip), for
+//! the default platform and for real struts on the fast kernel.
 
 use std::process::Command;
 
-use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Group, Platform, Value};
+use stewart_vib::{Column, DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Group, Joints, Platform, Value};
 
 /// Whether pulp, as built here, dispatches to AVX-512 on this machine.
 fn pulp_picks_avx512() -> bool {
@@ -31,11 +32,35 @@ fn x86_v4_build_gives_the_default_builds_bits() {
             );
         }
     }
+    same_bits_as_the_default_build(&Platform::default(), None);
+}
+
+/// The struts the fast kernel serves: `examples/hydraulic-struts.toml`'s massive legs and
+/// cylinder `k(L)`, with `legs.xi` and free joints (proportional damping).
+#[test]
+fn x86_v4_build_gives_the_default_builds_bits_on_real_struts() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/hydraulic-struts.toml");
+    let h = Platform::from_path(path).unwrap().with_joints(Joints::default()).unwrap();
+    let p = h.clone().with_legs(h.legs().with_xi(0.004).unwrap()).unwrap();
+    assert!(p.legs().mass().is_some() && p.legs().actuator().is_some());
+    let file = std::env::temp_dir().join(format!("stewart-vib-x86-v4-struts-{}.json", std::process::id()));
+    std::fs::write(&file, p.to_json()).unwrap();
+    same_bits_as_the_default_build(&p, Some(&file));
+    std::fs::remove_file(&file).unwrap();
+}
+
+/// The default build's CSV of a small sweep of `platform` (written to `file`; `None`: the
+/// embedded default) against the rows evaluated here, bit for bit.
+fn same_bits_as_the_default_build(platform: &Platform, file: Option<&std::path::Path>) {
     let bin = std::env::var("STEWART_SWEEP_BIN")
         .expect("STEWART_SWEEP_BIN: the default build's stewart-sweep (scripts/test.sh sets it)");
     let spec = "x=-0.25:0.25:23,y=-0.1:0.1:5,yaw=-12:12:7";
     let columns: Vec<Column> = DEFAULT_COLUMNS.iter().copied().chain(Column::group(Group::Legs)).collect();
-    let out = Command::new(&bin)
+    let mut cmd = Command::new(&bin);
+    if let Some(file) = file {
+        cmd.arg("--platform").arg(file);
+    }
+    let out = cmd
         .args(["--grid", spec, "--columns", "default,legs", "--format", "csv", "--out", "-", "--quiet"])
         .output()
         .unwrap_or_else(|e| panic!("{bin}: {e}"));
@@ -45,9 +70,8 @@ fn x86_v4_build_gives_the_default_builds_bits() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header, columns.iter().map(|c| c.name()).collect::<Vec<_>>());
 
-    let platform = Platform::default();
     let grid = Grid::parse(spec, platform.home()).unwrap();
-    let ev = Evaluator::new(platform, FrameChoice::Com, &columns);
+    let ev = Evaluator::new(platform.clone(), FrameChoice::Com, &columns);
     assert!(ev.is_fast());
     let mut rows = Vec::new();
     ev.evaluate_ids(&grid, grid.ids(), &mut rows).unwrap();
