@@ -143,6 +143,65 @@ class Kernel:
         self.scale = np.outer(s, s)  # D^{-1/2} (·) D^{-1/2}, elementwise
         self.sqrt_k = np.sqrt(STIFFNESS)
         self.four_n = 4.0 * np.diag(self.d)
+        self.damping: np.ndarray | None = None  # non-proportional δᵢ (--damping)
+
+    def analyse_general(self, w: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray]:
+        """The general (non-proportional) default columns: the 12 eigenvalues of the
+        first-order matrices [[0, I], [−N⁻¹K, −N⁻¹D]] by one batched ``np.linalg.eigvals``,
+        Duffin's certificate by a batched ``eigvalsh`` of −Q(σ); min_eig and margin null."""
+        n = len(k)
+        wd = w * np.sqrt(self.damping)[None, :, None]
+        d = np.swapaxes(wd, 1, 2) @ wd  # D' = Σ δ w wᵀ
+        inv_n = (1.0 / self.d)[None, :, None]
+        a = np.zeros((n, 12, 12))
+        a[:, :6, 6:] = np.eye(6)
+        a[:, 6:, :6] = -k * inv_n
+        a[:, 6:, 6:] = -d * inv_n
+        ev = np.linalg.eigvals(a)
+        mu2 = np.linalg.eigvalsh(k * self.scale)
+        mu2_min = np.maximum(mu2[:, 0], 0.0)
+        mu2_max = np.maximum(mu2[:, 5], 0.0)
+        mu_min, mu_max = np.sqrt(mu2_min), np.sqrt(mu2_max)
+        singular = mu2_min * (SINGULAR_CONDITION * SINGULAR_CONDITION) <= mu2_max
+        # the CLI's cleaning: |Im λ| ≤ 1e-7|λ| or ≤ 1e-14 max|λ| is real
+        norm = np.abs(ev)
+        scale = norm.max(axis=1, keepdims=True)
+        real = (np.abs(ev.imag) <= 1e-7 * norm) | (np.abs(ev.imag) <= 1e-14 * scale)
+        re = ev.real
+        decay = np.maximum(-re.max(axis=1), 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zeta_osc = np.where(~real & (ev.imag > 0), -re / norm, np.inf).min(axis=1)
+        zeta = zeta_osc.copy()
+        # rows with real roots: pair them as the CLI does (slow with fast), one row at a time
+        for i in np.nonzero(real.any(axis=1))[0]:
+            roots = np.sort(-re[i][real[i]])
+            h = len(roots) // 2
+            for j in range(h):
+                x, y = max(roots[h - 1 - j], 0.0), max(roots[h + j], 0.0)
+                wn = math.sqrt(x * y)
+                zeta[i] = min(zeta[i], (x + y) / (2.0 * wn) if wn > 1e-12 * scale[i, 0] else 0.0)
+        # Duffin: all real, a gap between the 6th and 7th, −Q(σ) ≻ 0 at its midpoint
+        over = real.all(axis=1)
+        if over.any():
+            srt = np.sort(re[over], axis=1)
+            sigma = 0.5 * (srt[:, 5] + srt[:, 6])
+            nd = np.diag(self.d)[None, :, :]
+            q = nd * (sigma * sigma)[:, None, None] + d[over] * sigma[:, None, None] + k[over]
+            ok = (srt[:, 5] < srt[:, 6]) & (np.linalg.eigvalsh(-q)[:, 0] > 0.0)
+            over[np.nonzero(over)[0]] = ok
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi_req = np.where(~singular & (mu_min > 0.0), 2.0 / mu_min, np.nan)
+        return {
+            "singular": singular,
+            "f_min_hz": mu_min / (2.0 * math.pi),
+            "f_max_hz": mu_max / (2.0 * math.pi),
+            "zeta_min": zeta,
+            "decay_min_per_s": decay,
+            "min_eig": np.full(n, np.nan),
+            "margin": np.full(n, np.nan),
+            "overdamped": over,
+            "xi_req_s": xi_req,
+        }
 
     def leg_vectors(self, coords: np.ndarray) -> np.ndarray:
         """b' − a' for each pose and leg in the com frame, (n, 6, 3): a' = Rᵀ(a − c)."""
@@ -170,6 +229,8 @@ class Kernel:
         w = np.concatenate([np.cross(self.b_com[None, :, :], u), u], axis=2)  # (n, leg, 6)
         wk = w * self.sqrt_k[None, :, None]
         k = np.swapaxes(wk, 1, 2) @ wk  # K' = Σ k w wᵀ, com frame
+        if self.damping is not None:
+            return self.analyse_general(w, k)
         mu2 = np.linalg.eigvalsh(k * self.scale)  # eigenvalues of D^{-1/2} K' D^{-1/2}, ascending
         mu2_min = np.maximum(mu2[:, 0], 0.0)
         mu2_max = np.maximum(mu2[:, 5], 0.0)
@@ -403,6 +464,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="write the columns to .parquet or .csv (needs pyarrow); default: discard")
     ap.add_argument("--check", metavar="PARQUET", help="compare with the CLI's Parquet for the same grid")
     ap.add_argument("--quiet", action="store_true", help="print only the result line(s)")
+    ap.add_argument("--damping", help="six leg dampers δ, N s/m, comma-separated: the non-proportional case "
+                    "(the platform file with legs.damping = [...]); default: the embedded 8e4 each")
     args = ap.parse_args(argv)
     if args.chunk < 1:
         raise SystemExit("--chunk must be >= 1")
@@ -410,6 +473,11 @@ def main(argv: list[str] | None = None) -> int:
     tables = parse_grid(args.grid)
     total = int(np.prod([len(t) for t in tables], dtype=np.int64))
     kern = Kernel()
+    if args.damping:
+        delta = np.array([float(x) for x in args.damping.split(",")])
+        if delta.shape != (6,) or not np.all(np.isfinite(delta)) or np.any(delta < 0):
+            raise SystemExit(f"--damping must be six finite dampers >= 0, got {args.damping!r}")
+        kern.damping = delta
     if not args.quiet:
         print(f"numpy-config: numpy {np.__version__}, python {sys.version.split()[0]}, BLAS: {blas_config()}")
         print(f"numpy-config: chunk {args.chunk} poses; eigvalsh/matmul over a stack run in one thread")

@@ -4,7 +4,8 @@
 # One run: builds the release CLI (fat LTO, what users run), makes or reuses the Python venv
 # target/venv (numpy, pyarrow, threadpoolctl), then on one grid of ~10^7 poses times
 #   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
-#   and benches/numpy_baseline.py (vectorised numpy, compute only),
+#   and benches/numpy_baseline.py (vectorised numpy, compute only); then the non-proportional
+#   case (unequal leg dampers) against numpy's batched eigvals of the 12×12 state matrices,
 # measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, times the kernel alone on one
 # thread (benches/kernel_loop.rs: warm, cold, full analysis), and cross-checks the
 # numpy baseline against the CLI's Parquet on a small grid with unreachable poses.
@@ -20,6 +21,7 @@
 #                       ~1-2 minutes here)
 #   BENCH_NUMPY_GRID    explicit grid for numpy (overrides BENCH_NUMPY_SUBSET)
 #   BENCH_THREADS       threads of the main stewart-sweep run (default 2)
+#   BENCH_GENERAL_GRID  the non-proportional grid (default x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:100)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -183,6 +185,36 @@ row "numpy baseline (compute only, results discarded)" "$n_numpy" "$wall" "$r_np
 np_config=$(grep -m1 '^numpy-config: numpy' "$log" | sed 's/^numpy-config: //')
 rss_numpy=$rss
 
+# --- (h) non-proportional damping: the general path against numpy's batched eigvals -------
+# the embedded platform with unequal leg dampers (every default column from the 12 damped
+# eigenvalues; min_eig and margin null); numpy: one batched np.linalg.eigvals of the 12×12
+# first-order matrices per chunk, on the same grid
+general_grid=${BENCH_GENERAL_GRID:-x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:100}
+dampers="8e4,9e4,8e4,9e4,8e4,9e4"
+n_general=$(poses "$general_grid")
+"$bin" init --out "$out/unequal.toml" 2>>"$log"
+sed -i "s/^damping = .*/damping = [$dampers]/" "$out/unequal.toml"
+grep -q "^damping = \[$dampers\]" "$out/unequal.toml"
+step "stewart-sweep, non-proportional damping, $threads threads, Parquet, $(sci "$n_general") poses"
+run sweep-general "${sweep[@]}" --platform "$out/unequal.toml" --grid "$general_grid" --threads "$threads" \
+  --out "$out/general.parquet"
+r_gen=$(rate "$n_general" "$wall")
+row "stewart-sweep, non-proportional damping, $threads threads, Parquet" "$n_general" "$wall" "$r_gen" "$rss" \
+  "$(mib "$out/general.parquet")"
+rm -f "$out/general.parquet"
+step "numpy baseline, non-proportional damping (batched eigvals), $(sci "$n_general") poses"
+run numpy-general "${pynum[@]}" benches/numpy_baseline.py --grid "$general_grid" --damping "$dampers"
+r_np_gen=$(rate "$n_general" "$wall")
+row "numpy baseline, non-proportional damping (compute only)" "$n_general" "$wall" "$r_np_gen" "$rss" "-"
+"$bin" --quiet --platform "$out/unequal.toml" --grid "$check_grid" --threads "$threads" \
+  --out "$out/check-general.parquet" 2>>"$log"
+general_ok=1
+"${pynum[@]}" benches/numpy_baseline.py --grid "$check_grid" --damping "$dampers" \
+  --check "$out/check-general.parquet" >"$out/check-general.txt" 2>&1 || general_ok=0
+cat "$out/check-general.txt" >>"$log"
+general_line=$(grep -m1 '^check:' "$out/check-general.txt" || echo "check: did not run (see $log)")
+rm -f "$out/check-general.parquet"
+
 # --- (g) cross-check ---------------------------------------------------------------------
 step "cross-check on $(sci "$n_check") poses"
 "$bin" --quiet --grid "$check_grid" --threads "$threads" --out "$out/check.parquet" 2>>"$log"
@@ -228,6 +260,8 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| stewart-sweep (1 thread) / numpy (one thread in practice) | $(ratio "$r_one" "$r_np") x |"
   echo "| stewart-sweep speed-up, $threads threads / 1 thread | $(ratio "$r_par" "$r_one") x |"
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
+  echo "| non-proportional: stewart-sweep ($threads threads, Parquet) / numpy batched eigvals | $(ratio "$r_gen" "$r_np_gen") x |"
+  echo "| non-proportional rate / proportional rate, stewart-sweep | $(ratio "$r_gen" "$r_par") |"
   echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"
   echo "| kernel alone, 1 thread, each pose cold (\`kernel_loop ... cold\`, best of 3) | $(us "$k_cold") µs/pose |"
   echo "| the same poses cold, four at a time in SIMD lanes (\`kernel_loop ... poses\`, Python's \`evaluate\`, best of 3) | $(us "$k_poses") µs/pose |"
@@ -236,7 +270,10 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| numpy peak RSS ($(sci "$n_numpy") poses, 65536-pose chunks) | $rss_numpy MiB |"
   echo
   echo "Cross-check ($(sci "$n_check") poses, \`$check_grid\`): $check_line"
+  echo
+  echo "Cross-check, non-proportional damping (δ = $dampers): $general_line"
 } | tee "$out/report.md"
 echo "(details: $log)" >&2
 
-[ "$check_ok" = 1 ] && [[ $check_line == "check: PASS"* ]]
+[ "$check_ok" = 1 ] && [[ $check_line == "check: PASS"* ]] && [ "$general_ok" = 1 ] &&
+  [[ $general_line == "check: PASS"* ]]

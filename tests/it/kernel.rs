@@ -75,8 +75,10 @@ fn the_fast_kernel_is_used_only_where_it_can_serve() {
     assert!(Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("legs").unwrap()).is_fast());
     assert!(!Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
     let mut r = rng(61);
+    // non-proportional leg dampers: the general path, but not for the design group's search
     let np = random_platform(&mut r, false);
-    assert!(!Evaluator::new(np, FrameChoice::Com, &DEFAULT_COLUMNS).is_fast());
+    assert!(Evaluator::new(np.clone(), FrameChoice::Com, &DEFAULT_COLUMNS).is_fast());
+    assert!(!Evaluator::new(np, FrameChoice::Com, &parse_columns("design").unwrap()).is_fast());
 }
 
 /// A grid with unreachable poses inside warm-start blocks and lines of several lengths.

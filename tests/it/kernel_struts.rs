@@ -25,7 +25,7 @@ const GRIDS: [&str; 2] = [
 ];
 
 /// A cylinder with random areas and volumes (`k` of a few 10⁷ N/m mid-stroke).
-fn random_actuator(r: &mut StdRng) -> Actuator {
+pub(crate) fn random_actuator(r: &mut StdRng) -> Actuator {
     let series = r.random_bool(0.5).then(|| r.random_range(2e8..2e9));
     Actuator::new(
         r.random_range(0.8e9..1.8e9),
@@ -136,7 +136,7 @@ fn fast_kernel_equals_the_full_analysis_with_massive_legs_and_fluid_stiffness() 
 }
 
 #[test]
-fn the_fast_kernel_serves_struts_only_with_free_joints_and_proportional_damping() {
+fn the_fast_kernel_serves_struts_only_with_free_joints() {
     let mut r = rng(141);
     let fast = |p: &Platform| Evaluator::new(p.clone(), FrameChoice::Com, &DEFAULT_COLUMNS).is_fast();
     for kind in [Struts::Massive, Struts::Fluid, Struts::Both] {
@@ -144,24 +144,30 @@ fn the_fast_kernel_serves_struts_only_with_free_joints_and_proportional_damping(
         assert!(fast(&p), "{kind:?}");
         assert!(Evaluator::new(p.clone(), FrameChoice::Base, &parse_columns("legs,design").unwrap()).is_fast());
         assert!(!Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
-        // joint friction: not proportional
+        // joint friction: not proportional, the general path (not for the design's search)
         let rubbing = p.clone().with_joints(random_joints(&mut r)).unwrap();
-        assert!(rubbing.proportional_xi().is_none() && !fast(&rubbing), "{kind:?}");
-        // stiff joints with c_θ = ξk_θ: proportional, but the joints' terms are not the legs'
+        assert!(rubbing.proportional_xi().is_none() && fast(&rubbing), "{kind:?}");
+        let design = parse_columns("design").unwrap();
+        assert!(!Evaluator::new(rubbing, FrameChoice::Com, &design).is_fast());
+        // stiff joints with c_θ = ξk_θ: proportional; the design's closed form scales the
+        // legs' dampers alone, so not with it
         let xi = p.proportional_xi().unwrap();
         let k: [f64; 6] = std::array::from_fn(|_| r.random_range(1e5..3e6));
         let joint = Joint::new("joints.base", k, k.map(|k| k * xi)).unwrap();
         let stiff = p.clone().with_joints(Joints::new(joint, Joint::default())).unwrap();
-        assert!(stiff.proportional_xi().is_some() && !fast(&stiff), "{kind:?}");
+        assert!(stiff.proportional_xi().is_some() && fast(&stiff), "{kind:?}");
+        assert!(!Evaluator::new(stiff, FrameChoice::Com, &design).is_fast());
     }
-    // massive legs with non-proportional damping
+    // massive legs with non-proportional damping: the general path
     let np = random_platform(&mut r, false);
     let np = np.clone().with_legs(np.legs().with_mass(Some(random_leg_mass(&mut r))).unwrap()).unwrap();
-    assert!(!fast(&np));
-    // k(L) with a constant δ: not proportional
+    assert!(fast(&np));
+    // k(L) with a constant δ: not proportional, the general path
     let d = Platform::default();
     let viscous = d.clone().with_legs(d.legs().with_actuator(random_actuator(&mut r)).unwrap()).unwrap();
-    assert!(viscous.proportional_xi().is_none() && !fast(&viscous));
+    assert!(viscous.proportional_xi().is_none() && fast(&viscous));
+    // but not for the design group's search
+    assert!(!Evaluator::new(viscous, FrameChoice::Com, &parse_columns("design").unwrap()).is_fast());
 }
 
 /// The rows of the struts' platforms are the same bits on the scalar lanes as on this CPU's

@@ -150,56 +150,102 @@ pub fn first_order_matrix(k: &Mat6, d: &Mat6, n: &Mat6) -> Result<[[f64; 12]; 12
     Ok(a)
 }
 
-/// Solve `(λ²N + λD + K) z = 0` for any symmetric `D` (faer's general eigensolver on the
-/// 12×12 first-order form).
+/// Solve `(λ²N + λD + K) z = 0` for any symmetric `D` (faer's general eigensolver on a
+/// balanced 12×12 first-order form).
+///
+/// With `N = LLᵀ`, `y = Lᵀz`, `Ã = L⁻¹KL⁻ᵀ`, `D̃ = L⁻¹DL⁻ᵀ` and `ω = √(tr Ã / 6)`, the state
+/// `(y, ẏ/ω)` has the matrix `[[0, ωI], [−Ã/ω, −D̃]]`: the same eigenvalues as
+/// [`first_order_matrix`], with blocks of one size. Its eigenvalues are about a hundred
+/// times more accurate than those of the unbalanced form, whose blocks differ by `μ²`
+/// (measured against the fast kernel's own QR iteration, which works on this form too).
 pub fn damped_general(k: &Mat6, d: &Mat6, n: &Mat6) -> Result<GeneralSolution> {
-    let a = first_order_matrix(k, d, n)?;
-    let (vals, vecs) = general_eigen(12, |i, j| a[i][j], "the 12×12 first-order matrix")?;
-    let mut pairs: Vec<(Complex, [Complex; 6])> =
-        vals.iter().zip(&vecs).map(|(l, v)| (*l, std::array::from_fn(|i| v[i]))).collect();
+    let chol = n.cholesky().ok_or_else(|| Error::Numerical("inertia matrix is not positive definite".into()))?;
+    let linv =
+        chol.l().try_inverse().ok_or_else(|| Error::Numerical("inertia matrix Cholesky factor is singular".into()))?;
+    let a = linv * k * linv.transpose();
+    let dt = linv * d * linv.transpose();
+    let trace = a.trace() / 6.0;
+    let w = if trace > 0.0 { trace.sqrt() } else { 1.0 };
+    let at = |i: usize, j: usize| match (i < 6, j < 6) {
+        (true, true) => 0.0,
+        (true, false) => {
+            if j - 6 == i {
+                w
+            } else {
+                0.0
+            }
+        }
+        (false, true) => -a[(i - 6, j)] / w,
+        (false, false) => -dt[(i - 6, j - 6)],
+    };
+    let (vals, vecs) = general_eigen(12, at, "the 12×12 first-order matrix")?;
+    let back = linv.transpose().map(|x| Complex::new(x, 0.0));
+    let mut pairs: Vec<(Complex, [Complex; 6])> = vals
+        .iter()
+        .zip(&vecs)
+        .map(|(l, v)| {
+            let z = back * nalgebra::Vector6::from_fn(|i, _| v[i]);
+            (*l, std::array::from_fn(|i| z[i]))
+        })
+        .collect();
     pairs.sort_by(|a, b| cmp_complex(&a.0, &b.0));
     let mut ev = [Complex::new(0.0, 0.0); 12];
     for (e, p) in ev.iter_mut().zip(&pairs) {
         *e = p.0;
     }
-    // clean conjugate pairs and tiny imaginary parts so that the output is exactly symmetric
+    Ok(GeneralSolution { pairs, modes: damped_from_eigenvalues(ev) })
+}
+
+/// The general damped modes from the 12 eigenvalues, in any order: sorted as
+/// [`DampedModes::eigenvalues`], conjugate pairs and tiny imaginary parts cleaned so that
+/// the output is exactly symmetric (`|Im λ| ≤ 1e-7 |λ|` or `≤ 1e-14 max|λ|` is real), the
+/// damping ratios and the slowest decay. No allocation: the fast kernel's general path
+/// calls it per pose.
+pub(crate) fn damped_from_eigenvalues(mut ev: [Complex; 12]) -> DampedModes {
+    ev.sort_by(cmp_complex);
     let scale = ev.iter().map(|l| l.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     for l in &mut ev {
         if l.im.abs() <= 1e-7 * l.norm() || l.im.abs() <= 1e-14 * scale {
             l.im = 0.0;
         }
     }
-    let damping_ratios = general_damping_ratios(&ev, scale);
-    Ok(GeneralSolution {
-        pairs,
-        modes: DampedModes {
-            eigenvalues: ev,
-            damping_ratios,
-            decay_min_per_s: slowest_decay(&ev),
-            proportional_xi: None,
-        },
-    })
+    DampedModes {
+        eigenvalues: ev,
+        damping_ratios: general_damping_ratios(&ev, scale),
+        decay_min_per_s: slowest_decay(&ev),
+        proportional_xi: None,
+    }
 }
 
 fn general_damping_ratios(ev: &[Complex; 12], scale: f64) -> [f64; 6] {
     // (natural frequency, ζ) per mode
-    let mut modes: Vec<(f64, f64)> = Vec::with_capacity(6);
+    let mut modes = [(0.0, 0.0); 12];
+    let mut count = 0;
     for l in ev.iter().filter(|l| l.im > 0.0) {
         let w = l.norm();
-        modes.push((w, if w > 0.0 { -l.re / w } else { 0.0 }));
+        modes[count] = (w, if w > 0.0 { -l.re / w } else { 0.0 });
+        count += 1;
     }
-    let mut reals: Vec<f64> = ev.iter().filter(|l| l.im == 0.0).map(|l| -l.re).collect();
+    let mut reals = [0.0; 12];
+    let mut n_real = 0;
+    for l in ev.iter().filter(|l| l.im == 0.0) {
+        reals[n_real] = -l.re;
+        n_real += 1;
+    }
+    let reals = &mut reals[..n_real];
     reals.sort_by(f64::total_cmp);
     let h = reals.len() / 2;
     for i in 0..h {
         // slow roots lie in [1/ξ, 2/ξ] and *fall* with μ; fast ones rise: pair in reverse
         let (a, b) = (reals[h - 1 - i].max(0.0), reals[h + i].max(0.0));
         let w = (a * b).sqrt();
-        modes.push((w, if w > 1e-12 * scale { (a + b) / (2.0 * w) } else { 0.0 }));
+        modes[count] = (w, if w > 1e-12 * scale { (a + b) / (2.0 * w) } else { 0.0 });
+        count += 1;
     }
+    let modes = &mut modes[..count];
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut z = [0.0; 6];
-    for (zi, m) in z.iter_mut().zip(&modes) {
+    for (zi, m) in z.iter_mut().zip(modes.iter()) {
         *zi = m.1;
     }
     z

@@ -1,19 +1,23 @@
-//! The fast path: the sweep's per-pose kernel for the default columns with proportional
-//! damping — no allocation, no full eigen-decomposition, several poses per SIMD lane. It is
-//! private to the crate (the evaluator chooses it); tests and benches reach its parts
-//! through the `internals` feature. The reference model it is checked against is
-//! [`crate::analysis`].
+//! The fast path: the sweep's per-pose kernel for the default columns — no allocation, no
+//! general dense library call, several poses per SIMD lane. It is private to the crate
+//! (the evaluator chooses it); tests and benches reach its parts through the `internals`
+//! feature. The reference model it is checked against is [`crate::analysis`].
 //!
 //! - `mod.rs` (this file): the kernel proper, matrices to the default values.
 //! - `driver`: lanes of poses, warm-start chains, rows out.
 //! - `tridiagonal`: the 6×6 matrices per lane, reduced to tridiagonal form.
 //! - `extreme`: their extreme eigenvalues (Laguerre from outside the spectrum), in lanes.
+//! - `general`: the 12 damped eigenvalues of non-proportional damping (Hessenberg QR), in
+//!   lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
 //!
-//! What it serves: proportional damping `D = ξK` at every pose with free joints
-//! ([`Platform::proportional_xi`], [`crate::Joints::is_free`]) — the paper's ideal legs,
-//! and also massive legs (`[legs.mass]`) and a cylinder's `k(L)` (`[legs.actuator]`) with
-//! `legs.xi`, which keep `D = ξK`.
+//! What it serves: every platform. With proportional damping `D = ξK` at every pose
+//! ([`Platform::proportional_xi`]: the paper's ideal legs, massive legs (`[legs.mass]`), a
+//! cylinder's `k(L)` (`[legs.actuator]`) with `legs.xi`, joints with `c_θ = ξk_θ`) the
+//! closed form from the undamped frequencies; otherwise (unequal dampers, a constant `δ`
+//! with `k(L)`, joint friction) the general path: `K`, `D` and `N` per lane, `Ã` and `D̃`
+//! by the same congruence, the 12 eigenvalues by [`general`], Duffin's certificate on the
+//! lane's matrices.
 //!
 //! What it exploits:
 //! - In the `com` frame (origin at the centre of mass, principal axes) the payload's `N` is
@@ -43,17 +47,19 @@ pub(crate) mod driver;
 // without `internals`, what only the tests, benches and that feature use is unreachable
 #[cfg_attr(not(feature = "internals"), allow(unreachable_pub, dead_code))]
 pub(crate) mod extreme;
+pub(crate) mod general;
 pub(crate) mod lanes;
 pub(crate) mod tridiagonal;
 
 use pulp::{Scalar, Simd};
 
 use crate::analysis::linalg::sym_eigen;
-use crate::analysis::modes::proportional_pair;
+use crate::analysis::modes::{damped_from_eigenvalues, damped_general, proportional_pair};
+use crate::analysis::overdamping::duffin_certificate;
 use crate::error::{Error, Result};
 use crate::frame::FrameChoice;
 use crate::math::{Mat6, Vec3};
-use crate::platform::{Actuator, LegMass, LegStiffness, Payload, Platform};
+use crate::platform::{Actuator, LegDamping, LegMass, LegStiffness, Payload, Platform};
 use crate::pose::Pose;
 use extreme::kernel_lanes;
 pub(crate) use lanes::Isa;
@@ -73,10 +79,12 @@ pub(crate) struct DefaultValues {
     pub zeta_min: f64,
     /// Slowest decay rate, 1/s.
     pub decay_min_per_s: f64,
-    /// Least eigenvalue of `ξ²K − 4N` in the evaluator's frame.
-    pub min_eig: f64,
-    /// `ξ²μ_min² − 4`.
-    pub margin: f64,
+    /// Least eigenvalue of `ξ²K − 4N` in the evaluator's frame (proportional damping).
+    pub min_eig: Option<f64>,
+    /// `ξ²μ_min² − 4` (proportional damping).
+    pub margin: Option<f64>,
+    /// No eigen-solution oscillates.
+    pub overdamped: bool,
     /// `2/μ_min`, `None` when singular.
     pub xi_req_s: Option<f64>,
 }
@@ -124,11 +132,14 @@ impl Chain {
 /// Precomputed per platform and frame.
 #[derive(Clone, Debug)]
 pub(crate) struct Kernel {
-    xi: f64,
+    /// Proportional (`D = ξK`, the closed form) or general (constant `δᵢ`, [`general`]).
+    damping: Damping,
     /// The legs' axial stiffness: constant, or `k(L)` per lane.
     k: LegK,
     /// The legs' bodies (`None`: massless legs, `N = diag(d)` in the com frame).
     bodies: Option<Bodies>,
+    /// The joints' stiffness and friction (`None`: free joints).
+    joints: Option<JointTerms>,
     /// Platform joints relative to the centre of mass, in principal axes.
     b_com: [Vec3; 6],
     /// The payload's `N` in the com frame: `(I₁, I₂, I₃, m, m, m)`.
@@ -152,13 +163,14 @@ pub(crate) struct Located<S: Simd> {
 }
 
 impl Kernel {
-    /// `None` unless the damping is proportional (the closed form needs `D = ξK`) and the
-    /// joints are free (their terms are not the legs' wrenches).
+    /// Proportional damping (`D = ξK`, joints included) takes the closed form, any other
+    /// the general path ([`general`]). Always `Some`: every platform is served.
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
-        let xi = p.proportional_xi()?;
-        if !p.joints.is_free() {
-            return None;
-        }
+        let damping = match (p.proportional_xi(), p.legs.damping_model()) {
+            (Some(xi), _) => Damping::Proportional(xi),
+            (None, LegDamping::Viscous(delta)) => Damping::General(LegDelta::Constant(*delta)),
+            (None, LegDamping::Xi(xi)) => Damping::General(LegDelta::Xi(*xi)),
+        };
         let k = match p.legs.stiffness_model() {
             LegStiffness::Constant(k) => LegK::Constant(*k),
             // `Legs` with an actuator always have both ends of the stroke
@@ -172,9 +184,10 @@ impl Kernel {
         let d = [im[0], im[1], im[2], m, m, m];
         let inv_sqrt_d = d.map(|x| 1.0 / x.sqrt());
         Some(Kernel {
-            xi,
+            damping,
             k,
             bodies: p.legs.mass().filter(|m| !m.is_zero()).map(|m| Bodies::new(m, &b_com, p.legs.length_min)),
+            joints: (!p.joints.is_free()).then(|| JointTerms::new(&p.joints, &b_com)),
             b_com,
             d,
             inv_sqrt_dd: inv_sqrt_d.map(|r| inv_sqrt_d.map(|c| r * c)),
@@ -258,6 +271,9 @@ impl Kernel {
         let ks = self.k.lanes(s, &located.lengths);
         let mut k: Lower<S> = [[zero; 6]; 6];
         let mut n: Lower<S> = [[zero; 6]; 6];
+        let mut dl: Lower<S> = [[zero; 6]; 6];
+        // the joints' Σβᵢ(1, bᵢ, bᵢbᵢᵀ) in K and in D
+        let mut joint_moments: [Moments<S>; 2] = [[zero; 10]; 2];
         let mut moments: Moments<S> = [zero; 10];
         for (i, l) in located.legs.iter().enumerate() {
             let b = self.b_com[i];
@@ -273,19 +289,65 @@ impl Kernel {
                     k[r][c] = k[r][c] + kw * w[c];
                 }
             }
+            if let Damping::General(delta) = &self.damping {
+                let delta = match delta {
+                    LegDelta::Constant(d) => F::splat(s, d[i]),
+                    LegDelta::Xi(xi) => ks[i] * *xi,
+                };
+                for r in 0..6 {
+                    let dw = w[r] * delta;
+                    for c in 0..=r {
+                        dl[r][c] = dl[r][c] + dw * w[c];
+                    }
+                }
+            }
+            if let Some(joints) = &self.joints {
+                let general = matches!(self.damping, Damping::General(_));
+                joints.add_leg(s, i, inv, &u, &w, &mut k, &mut joint_moments[0]);
+                if general {
+                    joints.add_friction(s, i, inv, &u, &w, &mut dl, &mut joint_moments[1]);
+                }
+            }
             if let Some(bodies) = &self.bodies {
                 bodies.add_leg(s, i, inv, &w, &mut n, &mut moments);
             }
         }
+        if self.joints.is_some() {
+            add_point_masses(&joint_moments[0], &mut k);
+            add_point_masses(&joint_moments[1], &mut dl);
+        }
+        let general = matches!(self.damping, Damping::General(_));
+        let xi = match self.damping {
+            Damping::Proportional(xi) => xi,
+            Damping::General(_) => 0.0,
+        };
+        let xi2 = xi * xi;
         let mut a: Lower<S> = [[zero; 6]; 6];
         let mut m: Lower<S> = [[zero; 6]; 6];
-        let xi2 = self.xi * self.xi;
+        // the general path's D̃ = L⁻¹DL⁻ᵀ
+        let mut dt: Lower<S> = [[zero; 6]; 6];
         if self.bodies.is_some() {
             add_point_masses(&moments, &mut n);
             for r in 0..6 {
                 n[r][r] = n[r][r] + self.d[r];
             }
-            a = congruence(s, &k, &n);
+            let (l, inv) = cholesky(s, &n);
+            a = congruence(s, &k, &l, &inv);
+            if general {
+                dt = congruence(s, &dl, &l, &inv);
+            }
+        } else {
+            for r in 0..6 {
+                for c in 0..=r {
+                    a[r][c] = k[r][c] * self.inv_sqrt_dd[r][c];
+                    dt[r][c] = dl[r][c] * self.inv_sqrt_dd[r][c];
+                }
+            }
+        }
+        if general {
+            // only the extremes of A are wanted: M is A again (its value unused)
+            m = a;
+        } else if self.bodies.is_some() {
             for r in 0..6 {
                 for c in 0..=r {
                     m[r][c] = k[r][c] * xi2 - n[r][c] * 4.0;
@@ -294,30 +356,66 @@ impl Kernel {
         } else {
             for r in 0..6 {
                 for c in 0..=r {
-                    a[r][c] = k[r][c] * self.inv_sqrt_dd[r][c];
                     m[r][c] = k[r][c] * xi2;
                 }
                 m[r][r] = m[r][r] - 4.0 * self.d[r];
             }
         }
-        if self.frame != FrameChoice::Com {
+        if !general && self.frame != FrameChoice::Com {
             m = transform_lanes(s, &m, &ys);
         }
         let lanes = kernel_lanes(s, a, m, st.map(|x| F::load(s, &x)), M::from_lanes(s, live));
         let found = lanes.extremes(live);
+        let damped = if general { general::damped_eigenvalues(s, &a, &dt, live) } else { [None; MAX_LANES] };
         for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
             let (lo, hi, min_eig) = match found[j] {
                 Some(v) => v,
                 None => full_extremes(&lane_matrix(&a, j), &lane_matrix(&m, j))?,
             };
-            out[j] = (self.values(lo, hi, min_eig), [lo, hi, min_eig]);
+            out[j] = if general {
+                let n = if self.bodies.is_some() { lane_matrix(&n, j) } else { Mat6::from_diagonal(&self.d.into()) };
+                let (k, d) = (lane_matrix(&k, j), lane_matrix(&dl, j));
+                (self.general_values(lo, hi, damped[j], &k, &d, &n)?, [lo, hi, lo])
+            } else {
+                (self.values(xi, lo, hi, min_eig), [lo, hi, min_eig])
+            };
         }
         Ok(())
     }
 
+    /// The default values of the general path from the extremes of `A` and the damped
+    /// eigenvalues (`None`: the lane did not converge, solved by faer instead); `k`, `d`,
+    /// `n` the matrices in the com frame, for Duffin's certificate (frame-invariant).
+    fn general_values(
+        &self,
+        lo: f64,
+        hi: f64,
+        eigenvalues: Option<[crate::math::Complex; 12]>,
+        k: &Mat6,
+        d: &Mat6,
+        n: &Mat6,
+    ) -> Result<DefaultValues> {
+        let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
+        let singular = crate::analysis::is_singular(mu2_min, mu2_max);
+        let damped = match eigenvalues {
+            Some(ev) => damped_from_eigenvalues(ev),
+            None => damped_general(k, d, n)?.modes,
+        };
+        Ok(DefaultValues {
+            mu_squared_min: mu2_min,
+            mu_squared_max: mu2_max,
+            singular,
+            zeta_min: damped.zeta_min(),
+            decay_min_per_s: damped.decay_min_per_s,
+            min_eig: None,
+            margin: None,
+            overdamped: duffin_certificate(k, d, n, &damped),
+            xi_req_s: crate::analysis::overdamping::xi_req(mu2_min.sqrt(), singular),
+        })
+    }
+
     /// The default values from the extremes.
-    fn values(&self, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
-        let xi = self.xi;
+    fn values(&self, xi: f64, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
         let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let singular = crate::analysis::is_singular(mu2_min, mu2_max);
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
@@ -328,9 +426,157 @@ impl Kernel {
             singular,
             zeta_min: xi * mu_min / 2.0,
             decay_min_per_s: decay(mu_min).min(decay(mu_max)).max(0.0),
-            min_eig,
-            margin: xi * xi * mu2_min - 4.0,
+            min_eig: Some(min_eig),
+            margin: Some(xi * xi * mu2_min - 4.0),
+            overdamped: xi * xi * mu2_min - 4.0 > 0.0,
             xi_req_s: crate::analysis::overdamping::xi_req(mu_min, singular),
+        }
+    }
+}
+
+/// The damping the kernel serves.
+#[derive(Clone, Copy, Debug)]
+enum Damping {
+    /// `D = ξK` at every pose: the closed form from the undamped frequencies.
+    Proportional(f64),
+    /// Not proportional (unequal `δᵢ/kᵢ`, `δ` constant with a varying `k(L)`, joint
+    /// friction): the 12 eigenvalues ([`general`]).
+    General(LegDelta),
+}
+
+/// The legs' dampers on the general path.
+#[derive(Clone, Copy, Debug)]
+enum LegDelta {
+    /// A constant `δᵢ` per leg.
+    Constant([f64; 6]),
+    /// `δᵢ = ξkᵢ(L)` (with joints whose friction is not `ξ` times their stiffness).
+    Xi(f64),
+}
+
+/// The joints' terms in the com frame ([`crate::Joints`]): leg `i` of unit vector `u` and
+/// length `L` adds `k_b G_bᵀG_b + k_p G_pᵀG_p` to `K` (and the same with the friction
+/// coefficients to `D`), `G_b = [u]×J_b/L` and `G_p = E − G_b`, `J_b = [−[b]×, I]` the
+/// platform joint's velocity, `E = [I, 0]` the platform's angular velocity. With
+/// `J_bᵀJ_b = Pᵢ` (the unit point mass at `b`, as [`Bodies`]) and `J_bᵀu = wᵢ` (the leg's
+/// wrench):
+///
+/// - `G_bᵀG_b = (Pᵢ − wᵢwᵢᵀ)/L²`,
+/// - `G_pᵀG_p = EᵀE − (C + Cᵀ) + G_bᵀG_b`, `C = EᵀG_b`, whose only block is the top row's
+///   `[((u·b)I − buᵀ)/L, [u]×/L]`.
+#[derive(Clone, Copy, Debug)]
+struct JointTerms {
+    /// `[k_b, k_p]` per leg, N m/rad.
+    stiffness: [[f64; 2]; 6],
+    /// `[c_b, c_p]` per leg, N m s/rad.
+    damping: [[f64; 2]; 6],
+    /// The platform joints `b'ᵢ` in the com frame.
+    b: [Vec3; 6],
+    /// `(1, x, y, z, xx, xy, xz, yy, yz, zz)` of each `b'ᵢ` (as [`Bodies`]).
+    joint_moments: [[f64; 10]; 6],
+}
+
+impl JointTerms {
+    fn new(j: &crate::Joints, b_com: &[Vec3; 6]) -> Self {
+        let (base, platform) = (j.base(), j.platform());
+        JointTerms {
+            stiffness: std::array::from_fn(|i| [base.stiffness()[i], platform.stiffness()[i]]),
+            damping: std::array::from_fn(|i| [base.damping()[i], platform.damping()[i]]),
+            b: *b_com,
+            joint_moments: b_com
+                .map(|b| [1.0, b.x, b.y, b.z, b.x * b.x, b.x * b.y, b.x * b.z, b.y * b.y, b.y * b.z, b.z * b.z]),
+        }
+    }
+
+    /// Add leg `i`'s stiffness terms to `k` (lower triangle) and their `βᵢ(1, b, bbᵀ)` to
+    /// `moments`; `inv_length = 1/L`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add_leg<S: Simd>(
+        &self,
+        s: S,
+        i: usize,
+        inv_length: F<S>,
+        u: &[F<S>; 3],
+        w: &[F<S>; 6],
+        k: &mut Lower<S>,
+        moments: &mut Moments<S>,
+    ) {
+        self.add(s, i, self.stiffness[i], inv_length, u, w, k, moments);
+    }
+
+    /// [`JointTerms::add_leg`] with the friction coefficients, into `D`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add_friction<S: Simd>(
+        &self,
+        s: S,
+        i: usize,
+        inv_length: F<S>,
+        u: &[F<S>; 3],
+        w: &[F<S>; 6],
+        d: &mut Lower<S>,
+        moments: &mut Moments<S>,
+    ) {
+        self.add(s, i, self.damping[i], inv_length, u, w, d, moments);
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn add<S: Simd>(
+        &self,
+        s: S,
+        i: usize,
+        [cb, cp]: [f64; 2],
+        inv_length: F<S>,
+        u: &[F<S>; 3],
+        w: &[F<S>; 6],
+        m: &mut Lower<S>,
+        moments: &mut Moments<S>,
+    ) {
+        if cb == 0.0 && cp == 0.0 {
+            return;
+        }
+        // (c_b + c_p)(P − wwᵀ)/L²
+        let beta = inv_length * inv_length * (cb + cp);
+        for r in 0..6 {
+            let bw = w[r] * beta;
+            for c in 0..=r {
+                m[r][c] = m[r][c] - bw * w[c];
+            }
+        }
+        for q in 0..10 {
+            moments[q] = moments[q] + beta * self.joint_moments[i][q];
+        }
+        if cp == 0.0 {
+            return;
+        }
+        // c_p(EᵀE − C − Cᵀ)
+        let b = self.b[i];
+        let b = [F::splat(s, b.x), F::splat(s, b.y), F::splat(s, b.z)];
+        let f = inv_length * cp;
+        let ub = u[0] * b[0] + u[1] * b[1] + u[2] * b[2];
+        for r in 0..3 {
+            for c in 0..=r {
+                // −c_p(2(u·b)δ − buᵀ − ubᵀ)/L
+                let mut v = (b[r] * u[c] + u[r] * b[c]) * f;
+                if r == c {
+                    v = v - ub * f * 2.0 + cp;
+                }
+                m[r][c] = m[r][c] + v;
+            }
+        }
+        // rows 3..6, columns 0..3: c_p[u]×/L
+        let ux = [
+            [None, Some((2, -1.0)), Some((1, 1.0))],
+            [Some((2, 1.0)), None, Some((0, -1.0))],
+            [Some((1, -1.0)), Some((0, 1.0)), None],
+        ];
+        for r in 0..3 {
+            for c in 0..3 {
+                if let Some((q, sign)) = ux[r][c] {
+                    m[r + 3][c] = m[r + 3][c] + u[q] * f * sign;
+                }
+            }
         }
     }
 }
@@ -498,14 +744,12 @@ fn add_point_masses<S: Simd>(m: &Moments<S>, n: &mut Lower<S>) {
     }
 }
 
-/// `A = L⁻¹ K L⁻ᵀ` for the Cholesky factor `N = LLᵀ`, in every lane (lower triangles):
-/// `K s = μ² N s` as the symmetric `A z = μ² z`, `z = Lᵀs`. Two triangular solves,
-/// `X = L⁻¹K` and `A = L⁻¹Xᵀ`, the second only below the diagonal (the entries above
-/// from the symmetry). One call per column or row with a constant index, so that every
-/// loop has constant bounds and is unrolled (as `tridiagonal::reflect`). A lane whose `N`
-/// is not positive definite (a discarded one) gets NaN, never a panic.
+/// The Cholesky factor `N = LLᵀ` in every lane (lower triangle) and the reciprocals of its
+/// diagonal. One call per column with a constant index, so that every loop has constant
+/// bounds and is unrolled (as `tridiagonal::reflect`). A lane whose `N` is not positive
+/// definite (a discarded one) gets NaN, never a panic.
 #[inline(always)]
-fn congruence<S: Simd>(s: S, k: &Lower<S>, n: &Lower<S>) -> Lower<S> {
+fn cholesky<S: Simd>(s: S, n: &Lower<S>) -> (Lower<S>, [F<S>; 6]) {
     let zero = F::splat(s, 0.0);
     let mut l: Lower<S> = [[zero; 6]; 6];
     let mut inv = [zero; 6];
@@ -515,20 +759,30 @@ fn congruence<S: Simd>(s: S, k: &Lower<S>, n: &Lower<S>) -> Lower<S> {
     cholesky_column::<S, 3>(s, n, &mut l, &mut inv);
     cholesky_column::<S, 4>(s, n, &mut l, &mut inv);
     cholesky_column::<S, 5>(s, n, &mut l, &mut inv);
+    (l, inv)
+}
+
+/// `A = L⁻¹ K L⁻ᵀ` from the factor of [`cholesky`] (`l`, `inv` the reciprocals of its
+/// diagonal), in every lane (lower triangles): `K s = μ² N s` as the symmetric
+/// `A z = μ² z`, `z = Lᵀs`. Two triangular solves, `X = L⁻¹K` and `A = L⁻¹Xᵀ`, the second
+/// only below the diagonal (the entries above from the symmetry), unrolled as [`cholesky`].
+#[inline(always)]
+fn congruence<S: Simd>(s: S, k: &Lower<S>, l: &Lower<S>, inv: &[F<S>; 6]) -> Lower<S> {
+    let zero = F::splat(s, 0.0);
     let mut x = [[zero; 6]; 6];
-    forward_row::<S, 0>(k, &l, &inv, &mut x);
-    forward_row::<S, 1>(k, &l, &inv, &mut x);
-    forward_row::<S, 2>(k, &l, &inv, &mut x);
-    forward_row::<S, 3>(k, &l, &inv, &mut x);
-    forward_row::<S, 4>(k, &l, &inv, &mut x);
-    forward_row::<S, 5>(k, &l, &inv, &mut x);
+    forward_row::<S, 0>(k, l, inv, &mut x);
+    forward_row::<S, 1>(k, l, inv, &mut x);
+    forward_row::<S, 2>(k, l, inv, &mut x);
+    forward_row::<S, 3>(k, l, inv, &mut x);
+    forward_row::<S, 4>(k, l, inv, &mut x);
+    forward_row::<S, 5>(k, l, inv, &mut x);
     let mut a: Lower<S> = [[zero; 6]; 6];
-    congruence_row::<S, 0>(&x, &l, &inv, &mut a);
-    congruence_row::<S, 1>(&x, &l, &inv, &mut a);
-    congruence_row::<S, 2>(&x, &l, &inv, &mut a);
-    congruence_row::<S, 3>(&x, &l, &inv, &mut a);
-    congruence_row::<S, 4>(&x, &l, &inv, &mut a);
-    congruence_row::<S, 5>(&x, &l, &inv, &mut a);
+    congruence_row::<S, 0>(&x, l, inv, &mut a);
+    congruence_row::<S, 1>(&x, l, inv, &mut a);
+    congruence_row::<S, 2>(&x, l, inv, &mut a);
+    congruence_row::<S, 3>(&x, l, inv, &mut a);
+    congruence_row::<S, 4>(&x, l, inv, &mut a);
+    congruence_row::<S, 5>(&x, l, inv, &mut a);
     a
 }
 
@@ -692,8 +946,8 @@ mod tests {
             let l = n.cholesky().unwrap().l();
             let li = l.try_inverse().unwrap();
             let want = li * k * li.transpose();
-            let got =
-                tridiagonal::lane_matrix(&congruence(s, &tridiagonal::lower(s, &k), &tridiagonal::lower(s, &n)), 0);
+            let (lf, inv) = cholesky(s, &tridiagonal::lower(s, &n));
+            let got = tridiagonal::lane_matrix(&congruence(s, &tridiagonal::lower(s, &k), &lf, &inv), 0);
             assert!((got - want).abs().max() <= 1e-11 * want.abs().max(), "{got} vs {want}");
         }
     }

@@ -1,5 +1,5 @@
 //! One platform in one frame → rows of a map: the front end of the sweep. It chooses the
-//! fast kernel (proportional damping, no per-mode column) or the full analysis, and cuts a
+//! fast kernel (no per-mode column) or the full analysis, and cuts a
 //! sweep into the pieces and windows that the CLI and the Python module stream.
 
 use std::ops::Range;
@@ -48,10 +48,12 @@ pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Ra
 
 /// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
 ///
-/// With proportional damping and free joints (massive legs and a cylinder's `k(L)` with
-/// `xi` included) and no per-mode column requested it uses the fast kernel (extreme
-/// eigenvalues only); otherwise the full analysis ([`Platform::analyze`]). Both give the
-/// same numbers to 1e-10 (a test).
+/// Without a per-mode column it uses the fast kernel, for every platform: with
+/// proportional damping extreme eigenvalues only; otherwise (unequal dampers, a constant
+/// `δ` with a cylinder's `k(L)`, joint friction) its general path, the 12 damped
+/// eigenvalues in lanes. The `design` group needs proportional damping and free joints for
+/// its closed form, else the full analysis's search. Otherwise the full analysis
+/// ([`Platform::analyze`]). Both give the same numbers to 1e-10 (a test).
 #[derive(Clone, Debug)]
 pub struct Evaluator {
     platform: Platform,
@@ -68,9 +70,13 @@ impl Evaluator {
     /// serve them ([`Evaluator::is_fast`]), else the full analysis.
     pub fn new(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
         let needs_modes = columns.iter().any(|c| c.group_of() == Group::Modes);
-        let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
         let leg_stiffness = columns.iter().any(|c| c.is_leg_stiffness());
         let design = columns.contains(&Column::DAMPING_SCALE_REQ);
+        // the design factor in closed form needs proportional damping and free joints (it
+        // scales the legs' dampers alone); else the full analysis's search
+        let closed_form = platform.proportional_xi().is_some() && platform.joints().is_free();
+        let general_design = design && !closed_form;
+        let kernel = if needs_modes || general_design { None } else { Kernel::new(&platform, frame) };
         Evaluator { platform, frame, kernel, leg_stiffness, design }
     }
 
@@ -149,9 +155,9 @@ impl Evaluator {
     }
 
     /// The columns the fast kernel leaves to the evaluator, in rows it made: the legs'
-    /// stiffness at the row's lengths, and the damping design in closed form (the fast
-    /// kernel serves proportional damping with free joints only: `D_legs = ξK` and no
-    /// joint friction, so the factor is `ξ_req/ξ`; the full analysis's general search
+    /// stiffness at the row's lengths, and the damping design in closed form (asked for,
+    /// the kernel is used with proportional damping and free joints only: `D_legs = ξK`
+    /// and no joint terms, so the factor is `ξ_req/ξ`; the full analysis's general search
     /// agrees, a test).
     fn finish_fast(&self, rows: &mut [Row]) {
         if !self.leg_stiffness && !self.design {
