@@ -73,7 +73,7 @@ fn fast_kernel_equals_the_full_analysis_in_every_frame() {
 fn the_fast_kernel_is_used_only_where_it_can_serve() {
     let p = Platform::default();
     assert!(Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("legs").unwrap()).is_fast());
-    assert!(!Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
+    assert!(Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
     let mut r = rng(61);
     let np = random_platform(&mut r, false);
     assert!(!Evaluator::new(np, FrameChoice::Com, &DEFAULT_COLUMNS).is_fast());
@@ -154,8 +154,8 @@ fn evaluate_ids_errors_and_the_full_analysis_path() {
     let p = Platform::default();
     let g = Grid::parse("x=-0.3:0.3:5,yaw=-10:10:5", p.home()).unwrap();
     let n = g.pose_count();
-    // the full-analysis path (mode columns): per pose, the same rows as `evaluate`
-    let modes = Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap());
+    // the full-analysis path: per pose, the same rows as `evaluate`
+    let modes = Evaluator::reference(p.clone(), FrameChoice::Com);
     let got = rows(&modes, &g, 3..n);
     let want: Vec<Row> = (3..n).map(|id| modes.evaluate_id(&g, id).unwrap()).collect();
     assert!(got == want);

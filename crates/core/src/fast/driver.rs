@@ -17,7 +17,7 @@ use super::{Chain, DefaultValues, Kernel, Located};
 use crate::error::Result;
 use crate::platform::Platform;
 use crate::pose::Pose;
-use crate::sweep::columns::{Row, RowValues};
+use crate::sweep::columns::{ModeValues, Row, RowValues};
 use crate::sweep::grid::{Grid, checked_pose};
 
 /// Length of the aligned blocks of pose ids inside which a sweep warm-starts each pose from
@@ -284,7 +284,13 @@ fn row_values(v: &DefaultValues) -> RowValues {
         margin: Some(v.margin),
         overdamped: v.margin > 0.0,
         xi_req_s: v.xi_req_s,
-        modes: None,
+        modes: v.modes.map(|m| {
+            Box::new(ModeValues {
+                frequencies_hz: m.frequencies_hz,
+                damping_ratios: m.damping_ratios,
+                pitches_m: m.pitches_m,
+            })
+        }),
         leg_stiffness: None,
         damping_scale_req: None,
     }

@@ -9,6 +9,7 @@
 //! - `tridiagonal`: the 6×6 matrices per lane, reduced to tridiagonal form.
 //! - `extreme`: their extreme eigenvalues (Laguerre from outside the spectrum), in lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
+//! - `modes`: all six modes (the `modes` column group), when asked for.
 //!
 //! What it serves: proportional damping `D = ξK` at every pose with free joints
 //! ([`Platform::proportional_xi`], [`crate::Joints::is_free`]) — the paper's ideal legs,
@@ -44,6 +45,7 @@ pub(crate) mod driver;
 #[cfg_attr(not(feature = "internals"), allow(unreachable_pub, dead_code))]
 pub(crate) mod extreme;
 pub(crate) mod lanes;
+pub(crate) mod modes;
 pub(crate) mod tridiagonal;
 
 use pulp::{Scalar, Simd};
@@ -79,6 +81,8 @@ pub(crate) struct DefaultValues {
     pub margin: f64,
     /// `2/μ_min`, `None` when singular.
     pub xi_req_s: Option<f64>,
+    /// All six modes, when the kernel was asked for them ([`Kernel::with_modes`]).
+    pub modes: Option<modes::Modes>,
 }
 
 /// The raw extremes `[λ_min(A), λ_max(A), λ_min(M)]` of the last poses of a warm-start
@@ -139,6 +143,8 @@ pub(crate) struct Kernel {
     payload: Payload,
     /// The instruction set the sweep runs on (AVX2 when the CPU has it, else scalar).
     pub(crate) arch: Isa,
+    /// Also compute all six modes ([`DefaultValues::modes`]).
+    modes: bool,
 }
 
 /// Poses located, one per lane: the rotation `R` of each pose, and its legs
@@ -181,7 +187,13 @@ impl Kernel {
             frame,
             payload: p.payload.clone(),
             arch: Isa::detect(),
+            modes: false,
         })
+    }
+
+    /// This kernel computing all six modes too (`modes`), or not.
+    pub(crate) fn with_modes(self, modes: bool) -> Self {
+        Kernel { modes, ..self }
     }
 
     /// Whether the model is defined at a reachable pose whose legs have these lengths: the
@@ -312,6 +324,13 @@ impl Kernel {
             };
             out[j] = (self.values(lo, hi, min_eig), [lo, hi, min_eig]);
         }
+        if self.modes {
+            let mut found = [None; MAX_LANES];
+            self.modes_lanes(s, &a, &k, &n, live, &mut found)?;
+            for j in 0..MAX_LANES {
+                out[j].0.modes = found[j];
+            }
+        }
         Ok(())
     }
 
@@ -331,6 +350,7 @@ impl Kernel {
             min_eig,
             margin: xi * xi * mu2_min - 4.0,
             xi_req_s: crate::analysis::overdamping::xi_req(mu_min, singular),
+            modes: None,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! One platform in one frame → rows of a map: the front end of the sweep. It chooses the
-//! fast kernel (proportional damping, no per-mode column) or the full analysis, and cuts a
-//! sweep into the pieces and windows that the CLI and the Python module stream.
+//! fast kernel (proportional damping) or the full analysis, and cuts a sweep into the
+//! pieces and windows that the CLI and the Python module stream.
 
 use std::ops::Range;
 
@@ -49,9 +49,9 @@ pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Ra
 /// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
 ///
 /// With proportional damping and free joints (massive legs and a cylinder's `k(L)` with
-/// `xi` included) and no per-mode column requested it uses the fast kernel (extreme
-/// eigenvalues only); otherwise the full analysis ([`Platform::analyze`]). Both give the
-/// same numbers to 1e-10 (a test).
+/// `xi` included) it uses the fast kernel (extreme eigenvalues only; all six modes by
+/// Jacobi rotations in lanes when a per-mode column is requested); otherwise the full
+/// analysis ([`Platform::analyze`]). Both give the same numbers to 1e-10 (a test).
 #[derive(Clone, Debug)]
 pub struct Evaluator {
     platform: Platform,
@@ -68,7 +68,7 @@ impl Evaluator {
     /// serve them ([`Evaluator::is_fast`]), else the full analysis.
     pub fn new(platform: Platform, frame: FrameChoice, columns: &[Column]) -> Self {
         let needs_modes = columns.iter().any(|c| c.group_of() == Group::Modes);
-        let kernel = if needs_modes { None } else { Kernel::new(&platform, frame) };
+        let kernel = Kernel::new(&platform, frame).map(|k| k.with_modes(needs_modes));
         let leg_stiffness = columns.iter().any(|c| c.is_leg_stiffness());
         let design = columns.contains(&Column::DAMPING_SCALE_REQ);
         Evaluator { platform, frame, kernel, leg_stiffness, design }
@@ -101,7 +101,7 @@ impl Evaluator {
         self
     }
 
-    /// Whether the fast default-column kernel is in use.
+    /// Whether the fast kernel is in use.
     pub fn is_fast(&self) -> bool {
         self.kernel.is_some()
     }
