@@ -19,7 +19,7 @@ use crate::struts::{random_joints, random_leg_mass};
 /// Grids about the default home that leave the stroke (0.55–0.85 m) on both sides, so that
 /// unreachable poses (a cylinder's `k(L)` negative or not finite there) share the SIMD lanes
 /// and the warm-start blocks with reachable ones; the second has long grid lines.
-const GRIDS: [&str; 2] = [
+pub(crate) const GRIDS: [&str; 2] = [
     "x=-0.3:0.3:7,y=-0.1:0.1:3,z=0.55:0.7:3,roll=-5:5:3,yaw=-25:25:5",
     "x=-0.25:0.25:5,y=-0.1:0.1:2,z=0.55:0.65:2,pitch=-5:5:2,yaw=-15:15:61",
 ];
@@ -37,7 +37,7 @@ fn random_actuator(r: &mut StdRng) -> Actuator {
 }
 
 #[derive(Clone, Copy, Debug)]
-enum Struts {
+pub(crate) enum Struts {
     /// Massive legs, constant `k`, proportional `δ`.
     Massive,
     /// Massless legs, `k(L)` of a cylinder, `xi`.
@@ -47,7 +47,7 @@ enum Struts {
 }
 
 /// The default geometry and stroke, a random payload, free joints, and `kind`'s legs.
-fn platform(r: &mut StdRng, kind: Struts) -> Platform {
+pub(crate) fn platform(r: &mut StdRng, kind: Struts) -> Platform {
     let p = match kind {
         Struts::Massive => random_platform(r, true),
         Struts::Fluid | Struts::Both => {
@@ -143,7 +143,7 @@ fn the_fast_kernel_serves_struts_only_with_free_joints_and_proportional_damping(
         let p = platform(&mut r, kind);
         assert!(fast(&p), "{kind:?}");
         assert!(Evaluator::new(p.clone(), FrameChoice::Base, &parse_columns("legs,design").unwrap()).is_fast());
-        assert!(!Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
+        assert!(Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("modes").unwrap()).is_fast());
         // joint friction: not proportional
         let rubbing = p.clone().with_joints(random_joints(&mut r)).unwrap();
         assert!(rubbing.proportional_xi().is_none() && !fast(&rubbing), "{kind:?}");

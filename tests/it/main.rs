@@ -10,6 +10,7 @@ mod frames;
 mod inertia;
 mod integration;
 mod kernel;
+mod kernel_modes;
 mod kernel_struts;
 mod modes;
 mod overdamping;
