@@ -1,5 +1,5 @@
 //! The per-pose kernel for the default columns: the fast kernel (pose by pose, and along
-//! the grid with warm starts) against the full analysis (the baseline, measured in the same
+//! the grid with warm starts, also with all six modes) against the full analysis (the baseline, measured in the same
 //! run), the fast kernel on real struts (massive legs, a cylinder's `k(L)`) against the
 //! paper's massless legs in the same run, and the extreme-eigenvalue routine against
 //! nalgebra's full symmetric solver.
@@ -9,7 +9,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::SymmetricEigen;
 use stewart_vib::internals::extreme_eigenvalues;
-use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform};
+use stewart_vib::{DEFAULT_COLUMNS, Evaluator, FrameChoice, Grid, Platform, parse_columns};
 
 const GRID: &str = "x=-0.1:0.1:10,y=-0.1:0.1:10,yaw=-10:10:10";
 
@@ -38,6 +38,15 @@ fn per_pose(c: &mut Criterion) {
         b.iter(|| {
             rows.clear();
             warm.evaluate_ids(&g, 0..g.pose_count(), &mut rows).unwrap();
+            black_box(&rows);
+        });
+    });
+    // all six modes too (`--columns all`): Jacobi rotations in lanes
+    let all = Evaluator::new(p.clone(), FrameChoice::Com, &parse_columns("all").unwrap());
+    group.bench_function("fast kernel, com frame, warm-started, all columns", |b| {
+        b.iter(|| {
+            rows.clear();
+            all.evaluate_ids(&g, 0..g.pose_count(), &mut rows).unwrap();
             black_box(&rows);
         });
     });

@@ -1,8 +1,8 @@
 //! Runs the default-column kernel over a grid: a fixed workload for profilers
-//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|cold|poses|full] [PLATFORM]`
+//! (`valgrind --tool=callgrind`, `perf`). `kernel_loop [GRID] [fast|modes|cold|poses|full] [PLATFORM]`
 //! (`PLATFORM` a platform file, the default platform when omitted):
 //! `fast` (default) is the fast kernel through `Evaluator::evaluate_ids` (warm-started
-//! chains), `cold` the fast kernel pose by pose through `Evaluator::evaluate_id`, `poses` the
+//! chains), `modes` the same with every column (all six modes too), `cold` the fast kernel pose by pose through `Evaluator::evaluate_id`, `poses` the
 //! same poses cold but in lanes through `Evaluator::evaluate_table_deg` (what Python's
 //! `evaluate` runs), `full` the full analysis. Prints the poses per second, and in builds with debug assertions the
 //! extreme-eigenvalue iteration counts.
@@ -22,9 +22,14 @@ fn main() -> Result<(), stewart_vib::Error> {
     let g = Grid::parse(&spec, p.home())?;
     let ev = match mode.as_str() {
         "fast" | "cold" | "poses" => Evaluator::new(p, FrameChoice::Com, &DEFAULT_COLUMNS),
+        "modes" => Evaluator::new(p, FrameChoice::Com, &stewart_vib::parse_columns("all")?),
         "full" => Evaluator::reference(p, FrameChoice::Com),
         other => {
-            return Err(stewart_vib::Error::invalid("mode", format!("{other:?}"), "must be fast, cold, poses or full"));
+            return Err(stewart_vib::Error::invalid(
+                "mode",
+                format!("{other:?}"),
+                "must be fast, modes, cold, poses or full",
+            ));
         }
     };
     let mut acc = 0.0;

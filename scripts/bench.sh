@@ -6,8 +6,10 @@
 #   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
 #   and benches/numpy_baseline.py (vectorised numpy, compute only),
 # measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, times the kernel alone on one
-# thread (benches/kernel_loop.rs: warm, cold, full analysis), and cross-checks the
-# numpy baseline against the CLI's Parquet on a small grid with unreachable poses.
+# thread (benches/kernel_loop.rs: warm, warm with all columns, cold, full analysis), times
+# --columns all against the default columns (2 threads, Parquet, 2e5 poses), and
+# cross-checks the numpy baseline against the CLI's Parquet on a small grid with unreachable
+# poses.
 # Prints a Markdown table and writes it to target/bench/report.md. Takes ~5-8 minutes on
 # 2 cores. Exits non-zero if the cross-check fails.
 #
@@ -20,6 +22,8 @@
 #                       ~1-2 minutes here)
 #   BENCH_NUMPY_GRID    explicit grid for numpy (overrides BENCH_NUMPY_SUBSET)
 #   BENCH_THREADS       threads of the main stewart-sweep run (default 2)
+#   BENCH_MODES_GRID    the grid of the `--columns all` run against the default columns
+#                       (default x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:20, 2e5 poses)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -40,6 +44,7 @@ else
   numpy_grid=$grid
 fi
 threads=${BENCH_THREADS:-2}
+modes_grid=${BENCH_MODES_GRID:-x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:20}
 
 step() { printf '==> %s\n' "$*" >&2; printf '==> %s\n' "$*" >>"$log"; }
 
@@ -111,6 +116,7 @@ n_big=$(poses "$grid")
 n_small=$(poses "$small_grid")
 n_numpy=$(poses "$numpy_grid")
 n_check=$(poses "$check_grid")
+n_modes=$(poses "$modes_grid")
 rows=()
 # row LABEL POSES WALL RATE RSS OUTPUT (CPU from the last run)
 row() { rows+=("| $1 | $2 | $3 | $4 | $5 | $cpu | $6 |"); }
@@ -153,6 +159,18 @@ row "stewart-sweep, $threads threads, Parquet ($timing)" "$n_small" "$wall" "$(r
   "$rss_small" "$(mib "$out/small.parquet")"
 rm -f "$out/small.parquet"
 
+# --- the mode columns (all six modes on the fast kernel) against the default columns ----------
+step "stewart-sweep, $threads threads, default columns and --columns all, $(sci "$n_modes") poses"
+run sweep-default "${sweep[@]}" --grid "$modes_grid" --threads "$threads" --out "$out/default.parquet"
+r_default=$(rate "$n_modes" "$wall")
+row "stewart-sweep, $threads threads, Parquet, default columns (\`$modes_grid\`)" "$n_modes" "$wall" \
+  "$r_default" "$rss" "$(mib "$out/default.parquet")"
+run sweep-all "${sweep[@]}" --grid "$modes_grid" --threads "$threads" --columns all --out "$out/all.parquet"
+r_all=$(rate "$n_modes" "$wall")
+row "stewart-sweep, $threads threads, Parquet, \`--columns all\` (the same grid)" "$n_modes" "$wall" "$r_all" \
+  "$rss" "$(mib "$out/all.parquet")"
+rm -f "$out/default.parquet" "$out/all.parquet"
+
 # --- the kernel alone, one thread: best of 3 runs of each mode ------------------------------
 kernel_grid="x=-0.1:0.1:100,y=-0.1:0.1:100,yaw=-10:10:50"
 # kernel MODE: the best poses/s of three runs into $kernel_rate
@@ -168,6 +186,8 @@ us() { awk -v r="$1" 'BEGIN { printf "%.2f", 1e6 / r }'; }
 step "kernel alone (benches/kernel_loop.rs), 1 thread, 5e5 poses"
 kernel fast
 k_warm=$kernel_rate
+kernel modes
+k_modes=$kernel_rate
 kernel cold
 k_cold=$kernel_rate
 kernel poses
@@ -228,7 +248,9 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| stewart-sweep (1 thread) / numpy (one thread in practice) | $(ratio "$r_one" "$r_np") x |"
   echo "| stewart-sweep speed-up, $threads threads / 1 thread | $(ratio "$r_par" "$r_one") x |"
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
+  echo "| \`--columns all\` rate / default columns rate ($threads threads, $(sci "$n_modes") poses) | $(ratio "$r_all" "$r_default") |"
   echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"
+  echo "| kernel alone, 1 thread, warm-started, all columns (all six modes too: \`kernel_loop ... modes\`, best of 3) | $(us "$k_modes") µs/pose |"
   echo "| kernel alone, 1 thread, each pose cold (\`kernel_loop ... cold\`, best of 3) | $(us "$k_cold") µs/pose |"
   echo "| the same poses cold, four at a time in SIMD lanes (\`kernel_loop ... poses\`, Python's \`evaluate\`, best of 3) | $(us "$k_poses") µs/pose |"
   echo "| full analysis, 1 thread (\`kernel_loop ... full\`, best of 3) | $(us "$k_full") µs/pose |"

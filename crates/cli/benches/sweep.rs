@@ -33,7 +33,7 @@ fn end_to_end(c: &mut Criterion) {
         ("parquet, 1 thread (baseline)", "a.parquet", &["--threads", "1"][..]),
         ("parquet, 2 threads", "b.parquet", &["--threads", "2"][..]),
         ("csv, 2 threads", "c.csv", &["--threads", "2"][..]),
-        ("parquet, 2 threads, --columns all (full analysis)", "d.parquet", &["--threads", "2", "--columns", "all"][..]),
+        ("parquet, 2 threads, --columns all", "d.parquet", &["--threads", "2", "--columns", "all"][..]),
     ] {
         group.bench_function(name, |b| b.iter(|| run(dir.path(), file, extra)));
     }
