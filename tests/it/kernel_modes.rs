@@ -188,8 +188,8 @@ fn a_symmetric_pair_has_one_pitch() {
             }
         }
     }
-    assert!(pairs >= 8, "{pairs} repeated pairs");
-    eprintln!("{pairs} repeated pairs, {infinite} infinite pitches");
+    // the symmetric poses have pure translations (heave), where both report `inf`
+    assert!(pairs >= 8 && infinite > 0, "{pairs} repeated pairs, {infinite} infinite pitches");
 }
 
 /// Rows with the mode columns are the same bits on the scalar lanes as on this CPU's
