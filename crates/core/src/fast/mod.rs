@@ -10,6 +10,7 @@
 //! - `general`: the 12 damped eigenvalues of non-proportional damping (Hessenberg QR), in
 //!   lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
+//! - `modes`: all six modes (the `modes` column group), when asked for.
 //!
 //! What it serves: every platform. With proportional damping `D = ξK` at every pose
 //! ([`Platform::proportional_xi`]: the paper's ideal legs, massive legs (`[legs.mass]`), a
@@ -49,6 +50,7 @@ pub(crate) mod driver;
 pub(crate) mod extreme;
 pub(crate) mod general;
 pub(crate) mod lanes;
+pub(crate) mod modes;
 pub(crate) mod tridiagonal;
 
 use pulp::{Scalar, Simd};
@@ -87,6 +89,8 @@ pub(crate) struct DefaultValues {
     pub overdamped: bool,
     /// `2/μ_min`, `None` when singular.
     pub xi_req_s: Option<f64>,
+    /// All six modes, when the kernel was asked for them ([`Kernel::with_modes`]).
+    pub modes: Option<modes::Modes>,
 }
 
 /// The raw extremes `[λ_min(A), λ_max(A), λ_min(M)]` of the last poses of a warm-start
@@ -150,6 +154,8 @@ pub(crate) struct Kernel {
     payload: Payload,
     /// The instruction set the sweep runs on (AVX2 when the CPU has it, else scalar).
     pub(crate) arch: Isa,
+    /// Also compute all six modes ([`DefaultValues::modes`]).
+    modes: bool,
 }
 
 /// Poses located, one per lane: the rotation `R` of each pose, and its legs
@@ -194,7 +200,23 @@ impl Kernel {
             frame,
             payload: p.payload.clone(),
             arch: Isa::detect(),
+            modes: false,
         })
+    }
+
+    /// This kernel computing all six modes too (`modes`), or not. The modes' damping
+    /// ratios `ξμᵢ/2` need proportional damping: the evaluator asks for them only then.
+    pub(crate) fn with_modes(self, modes: bool) -> Self {
+        debug_assert!(!modes || self.proportional_xi().is_some(), "modes on the general path");
+        Kernel { modes, ..self }
+    }
+
+    /// `ξ` of proportional damping (`None`: the general path).
+    pub(crate) fn proportional_xi(&self) -> Option<f64> {
+        match self.damping {
+            Damping::Proportional(xi) => Some(xi),
+            Damping::General(_) => None,
+        }
     }
 
     /// Whether the model is defined at a reachable pose whose legs have these lengths: the
@@ -380,6 +402,13 @@ impl Kernel {
                 (self.values(xi, lo, hi, min_eig), [lo, hi, min_eig])
             };
         }
+        if self.modes {
+            let mut found = [None; MAX_LANES];
+            self.modes_lanes(s, &a, &k, &n, live, &mut found)?;
+            for j in 0..MAX_LANES {
+                out[j].0.modes = found[j];
+            }
+        }
         Ok(())
     }
 
@@ -410,6 +439,7 @@ impl Kernel {
             min_eig: None,
             margin: None,
             overdamped: duffin_certificate(k, d, n, &damped),
+            modes: None,
             xi_req_s: crate::analysis::overdamping::xi_req(mu2_min.sqrt(), singular),
         })
     }
@@ -430,6 +460,7 @@ impl Kernel {
             margin: Some(xi * xi * mu2_min - 4.0),
             overdamped: xi * xi * mu2_min - 4.0 > 0.0,
             xi_req_s: crate::analysis::overdamping::xi_req(mu_min, singular),
+            modes: None,
         }
     }
 }

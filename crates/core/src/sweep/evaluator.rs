@@ -1,6 +1,7 @@
 //! One platform in one frame → rows of a map: the front end of the sweep. It chooses the
-//! fast kernel (no per-mode column) or the full analysis, and cuts a
-//! sweep into the pieces and windows that the CLI and the Python module stream.
+//! fast kernel (the closed form with proportional damping, else its general path) or
+//! the full analysis, and cuts a sweep into the pieces and windows that the CLI and the
+//! Python module stream.
 
 use std::ops::Range;
 
@@ -48,12 +49,13 @@ pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Ra
 
 /// Evaluates poses of one platform in one frame: the per-pose kernel of the sweep.
 ///
-/// Without a per-mode column it uses the fast kernel, for every platform: with
-/// proportional damping extreme eigenvalues only; otherwise (unequal dampers, a constant
-/// `δ` with a cylinder's `k(L)`, joint friction) its general path, the 12 damped
-/// eigenvalues in lanes. The `design` group needs proportional damping and free joints for
-/// its closed form, else the full analysis's search. Otherwise the full analysis
-/// ([`Platform::analyze`]). Both give the same numbers to 1e-10 (a test).
+/// It uses the fast kernel for every platform: with proportional damping extreme
+/// eigenvalues only (all six modes by Jacobi rotations in lanes when a per-mode column is
+/// requested); otherwise (unequal dampers, a constant `δ` with a cylinder's `k(L)`, joint
+/// friction) its general path, the 12 damped eigenvalues in lanes. The full analysis
+/// ([`Platform::analyze`]) serves the per-mode columns without proportional damping, and
+/// the `design` group without proportional damping and free joints (its closed form
+/// scales the legs' dampers alone). Both give the same numbers to 1e-10 (a test).
 #[derive(Clone, Debug)]
 pub struct Evaluator {
     platform: Platform,
@@ -76,7 +78,13 @@ impl Evaluator {
         // scales the legs' dampers alone); else the full analysis's search
         let closed_form = platform.proportional_xi().is_some() && platform.joints().is_free();
         let general_design = design && !closed_form;
-        let kernel = if needs_modes || general_design { None } else { Kernel::new(&platform, frame) };
+        // the per-mode columns on the kernel: Ball's screws, with proportional damping only
+        let general_modes = needs_modes && platform.proportional_xi().is_none();
+        let kernel = if general_modes || general_design {
+            None
+        } else {
+            Kernel::new(&platform, frame).map(|k| k.with_modes(needs_modes))
+        };
         Evaluator { platform, frame, kernel, leg_stiffness, design }
     }
 
@@ -107,7 +115,7 @@ impl Evaluator {
         self
     }
 
-    /// Whether the fast default-column kernel is in use.
+    /// Whether the fast kernel is in use.
     pub fn is_fast(&self) -> bool {
         self.kernel.is_some()
     }
