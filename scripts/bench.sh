@@ -3,7 +3,8 @@
 #
 # One run: builds the release CLI (fat LTO, what users run), makes or reuses the Python venv
 # target/venv (numpy, pyarrow, threadpoolctl), then on one grid of ~10^7 poses times
-#   stewart-sweep (2 threads, Parquet), (1 thread, Parquet), (2 threads, CSV to a file)
+#   stewart-sweep (2 threads, Parquet), the same with --compression lz4, snappy and none,
+#   (1 thread, Parquet), (2 threads, CSV to a file)
 #   and benches/numpy_baseline.py (vectorised numpy, compute only),
 # measures peak RSS at 10^5 and 10^7 poses with /usr/bin/time -v, times the kernel alone on one
 # thread (benches/kernel_loop.rs: warm, cold, full analysis), and cross-checks the
@@ -123,7 +124,22 @@ run sweep-parquet "${sweep[@]}" --grid "$grid" --threads "$threads" --out "$out/
 r_par=$(rate "$n_big" "$wall")
 row "stewart-sweep, $threads threads, Parquet" "$n_big" "$wall" "$r_par" "$rss" "$(mib "$out/map.parquet")"
 rss_big=$rss
+size_zstd=$(stat -c %s "$out/map.parquet")
+wall_zstd=$wall
 rm -f "$out/map.parquet"
+
+# --compression: each codec on the same grid and threads, against the zstd run above
+codec_rows=()
+for codec in lz4 snappy none; do
+  step "stewart-sweep, $threads threads, Parquet --compression $codec, $(sci "$n_big") poses"
+  run "sweep-$codec" "${sweep[@]}" --grid "$grid" --threads "$threads" --compression "$codec" \
+    --out "$out/map-$codec.parquet"
+  row "stewart-sweep, $threads threads, Parquet --compression $codec" "$n_big" "$wall" "$(rate "$n_big" "$wall")" \
+    "$rss" "$(mib "$out/map-$codec.parquet")"
+  size=$(stat -c %s "$out/map-$codec.parquet")
+  codec_rows+=("| --compression $codec / zstd: wall time, file size | $(ratio "$wall" "$wall_zstd") x, $(ratio "$size" "$size_zstd") x |")
+  rm -f "$out/map-$codec.parquet"
+done
 
 step "stewart-sweep, 1 thread, Parquet, $(sci "$n_big") poses"
 run sweep-1thread "${sweep[@]}" --grid "$grid" --threads 1 --out "$out/map1.parquet"
@@ -228,6 +244,7 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| stewart-sweep (1 thread) / numpy (one thread in practice) | $(ratio "$r_one" "$r_np") x |"
   echo "| stewart-sweep speed-up, $threads threads / 1 thread | $(ratio "$r_par" "$r_one") x |"
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
+  printf '%s\n' "${codec_rows[@]}"
   echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"
   echo "| kernel alone, 1 thread, each pose cold (\`kernel_loop ... cold\`, best of 3) | $(us "$k_cold") µs/pose |"
   echo "| the same poses cold, four at a time in SIMD lanes (\`kernel_loop ... poses\`, Python's \`evaluate\`, best of 3) | $(us "$k_poses") µs/pose |"

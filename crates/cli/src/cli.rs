@@ -72,10 +72,24 @@ pub(crate) struct ModelArgs {
 /// Output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum Format {
-    /// Apache Parquet (zstd).
+    /// Apache Parquet (zstd unless --compression).
     Parquet,
     /// Comma-separated values with a header row.
     Csv,
+}
+
+/// The compression codec of a Parquet map's column chunks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Compression {
+    /// zstd (level 1): the smallest files.
+    #[default]
+    Zstd,
+    /// LZ4 (Parquet's LZ4_RAW codec): faster, larger files.
+    Lz4,
+    /// Snappy: faster, larger files; read by every Parquet reader, old ones included.
+    Snappy,
+    /// Uncompressed: the fastest to write, the largest files.
+    None,
 }
 
 /// `--shard`: a shard, or `auto` (from a Slurm job array's environment, read when the
@@ -108,6 +122,9 @@ pub(crate) struct SweepArgs {
     /// Output format, overriding the extension of --out.
     #[arg(long, value_enum)]
     pub(crate) format: Option<Format>,
+    /// Compression of a Parquet map [default: zstd]; Parquet only (an error with CSV).
+    #[arg(long, value_enum, value_name = "CODEC")]
+    pub(crate) compression: Option<Compression>,
     /// Columns: the default set always, plus groups `legs` (l1_m…l6_m), `modes`
     /// (f1_hz…f6_hz, zeta1…zeta6, h1_m…h6_m), `all`, or single column names.
     #[arg(long, value_name = "LIST", default_value = "default", value_parser = parse_column_set)]
@@ -341,6 +358,7 @@ mod tests {
         assert_eq!(cli.sweep.columns.0, stewart_vib::DEFAULT_COLUMNS.to_vec());
         assert_eq!(cli.sweep.max_poses, DEFAULT_MAX_POSES);
         assert!(cli.sweep.shard.is_none());
+        assert!(cli.sweep.compression.is_none());
     }
 
     #[test]
@@ -374,6 +392,18 @@ mod tests {
         assert_eq!(cli.sweep.columns.0.len(), 17 + 12);
         let auto = Cli::try_parse_from(["stewart-sweep", "--out", "-", "--shard", "auto"]).unwrap();
         assert_eq!(auto.sweep.shard, Some(ShardArg::SlurmArray));
+        for (name, want) in [
+            ("zstd", Compression::Zstd),
+            ("lz4", Compression::Lz4),
+            ("snappy", Compression::Snappy),
+            ("none", Compression::None),
+        ] {
+            let cli = Cli::try_parse_from(["stewart-sweep", "--out", "m.parquet", "--compression", name]).unwrap();
+            assert_eq!(cli.sweep.compression, Some(want));
+        }
+        let e = Cli::try_parse_from(["stewart-sweep", "--out", "m.parquet", "--compression", "gzip"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::InvalidValue);
+        assert!(e.to_string().contains("--compression") && e.to_string().contains("gzip"), "{e}");
         for bad in [["--shard", "0/4"], ["--shard", "5/4"], ["--frame", "world"], ["--columns", "nope"]] {
             let e = Cli::try_parse_from(["stewart-sweep", "--out", "-", bad[0], bad[1]]).unwrap_err();
             assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation, "{bad:?}");

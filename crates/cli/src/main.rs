@@ -46,9 +46,12 @@ fn main() -> ExitCode {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::ValueValidation | ErrorKind::InvalidValue) {
                 // one line naming the argument and the value, like every other input error
+                // (with clap's list of the accepted values, when it has one)
                 let text = e.render().to_string();
                 let line = text.lines().next().unwrap_or_default();
-                eprintln!("Error: {}", line.strip_prefix("error: ").unwrap_or(line));
+                let choices = text.lines().find_map(|l| l.trim().strip_prefix("[possible values: "));
+                let choices = choices.and_then(|c| c.strip_suffix(']')).map(|c| format!(" (possible values: {c})"));
+                eprintln!("Error: {}{}", line.strip_prefix("error: ").unwrap_or(line), choices.unwrap_or_default());
                 return ExitCode::from(2);
             }
             e.exit()

@@ -243,10 +243,13 @@ def test_dask_columns_overwrite_and_bad_arguments(tmp_path, dask_temp):
         # an existing map is not overwritten by accident; with overwrite=True it is replaced whole
         with pytest.raises(sv.StewartError, match=r"path: the folder already holds a map \('shard=01'"):
             sweep_to_parquet(client, folder, grid, shards=3)
-        sweep_to_parquet(client, folder, grid, shards=3, overwrite=True)
+        sweep_to_parquet(client, folder, grid, shards=3, overwrite=True, compression="lz4")
         assert sorted(str(p.relative_to(folder)) for p in folder.rglob("*.parquet")) == [
             f"shard={k}/part.parquet" for k in (1, 2, 3)
         ]
+        # the CLI's --compression lz4: Parquet's LZ4_RAW, which Arrow names LZ4
+        md = pq.read_metadata(shard_path(folder, 2, 3))
+        assert {md.row_group(0).column(j).compression for j in range(md.num_columns)} == {"LZ4"}
         bad = tmp_path / "bad"
         for kwargs, err, match in [
             ({"shards": 0}, sv.StewartError, r"shards: must be between 1 and the grid's 15 poses \(got 0\)"),
@@ -254,6 +257,13 @@ def test_dask_columns_overwrite_and_bad_arguments(tmp_path, dask_temp):
             ({"shards": True}, TypeError, r"shards: must be a whole number"),
             ({"columns": ["f_max"]}, sv.StewartError, r"f_max"),
             ({"frame": "tool"}, sv.StewartError, r"frame"),
+            (
+                {"compression": "gzip"},
+                sv.StewartError,
+                r"compression: must be one of zstd, lz4, snappy, none \(got 'gzip'\)",
+            ),
+            ({"compression": "ZSTD"}, sv.StewartError, r"compression: .* \(got 'ZSTD'\)"),
+            ({"compression": 1}, TypeError, r"compression: must be a Parquet codec name \(got int\)"),
         ]:
             with pytest.raises(err, match=match):
                 sweep_to_parquet(client, bad, grid, **kwargs)

@@ -12,6 +12,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use stewart_vib::{Evaluator, Grid, Row, Shard, Summary, WINDOW_POSES, fmt_pose, pieces};
 
@@ -76,6 +77,13 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
     }
     let out: PathBuf = args.out.clone().ok_or_else(|| input_error("--out is required for a sweep"))?;
     let format = output::resolve_format(&out, args.format)?;
+    if let (cli::Format::Csv, Some(c)) = (format, args.compression) {
+        return Err(input_error(format!(
+            "--compression {}: applies to Parquet only, and the output {:?} is CSV; leave --compression out, or write a .parquet file",
+            c.to_possible_value().map_or_else(String::new, |v| v.get_name().to_owned()),
+            out.display().to_string()
+        )));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.map_or(0, usize::from))
         .build()
@@ -95,7 +103,8 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
     let opened = match format {
         cli::Format::Parquet => {
             let metadata = footer_metadata(&platform, &grid, args, shard, &ids);
-            Opened::Parquet(Box::new(format::parquet::open(sink, columns, metadata)?))
+            let compression = args.compression.unwrap_or_default();
+            Opened::Parquet(Box::new(format::parquet::open(sink, columns, metadata, compression)?))
         }
         cli::Format::Csv => Opened::Csv(format::csv::open(sink, columns)?),
     };

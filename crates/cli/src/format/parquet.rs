@@ -23,6 +23,7 @@ use stewart_vib::{Column, ColumnType, Read, Row};
 use super::footer::FooterPatch;
 use super::stats::ChunkStats;
 use super::{Format, Out, Writer};
+use crate::cli;
 use crate::pipeline::{Encode, Sink};
 
 /// Rows per Parquet row group at most (row groups are also capped in bytes).
@@ -32,6 +33,17 @@ const ROW_GROUP_ROWS: usize = 1 << 19;
 const ROW_GROUP_BYTES: usize = 32 << 20;
 /// zstd level 1: measured 1.3x the speed of level 3 on sweep output for a few percent of size.
 const ZSTD_LEVEL: i32 = 1;
+
+/// The Parquet codec of `--compression`: LZ4 is Parquet's `LZ4_RAW` (the plain LZ4 block
+/// format every current reader knows, unlike the deprecated Hadoop-framed `LZ4`).
+pub(crate) fn codec(c: cli::Compression) -> Result<Compression> {
+    Ok(match c {
+        cli::Compression::Zstd => Compression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL)?),
+        cli::Compression::Lz4 => Compression::LZ4_RAW,
+        cli::Compression::Snappy => Compression::SNAPPY,
+        cli::Compression::None => Compression::UNCOMPRESSED,
+    })
+}
 
 /// Arrow arrays of a column selection, for a Parquet file.
 pub(crate) struct Parquet {
@@ -62,11 +74,15 @@ impl Format for Parquet {
 /// of the cost (arrow-rs's per-value statistics took 8 % of the sweep's instructions).
 const STATISTICS: EnabledStatistics = EnabledStatistics::None;
 
-/// The Parquet writer's properties: zstd, no dictionaries, no statistics from arrow-rs
-/// (see [`ChunkStats`]), `metadata`.
-pub(super) fn properties(columns: &[Column], metadata: Vec<(String, String)>) -> Result<WriterProperties> {
+/// The Parquet writer's properties: `compression`, no dictionaries, no statistics from
+/// arrow-rs (see [`ChunkStats`]), `metadata`.
+pub(super) fn properties(
+    columns: &[Column],
+    metadata: Vec<(String, String)>,
+    compression: cli::Compression,
+) -> Result<WriterProperties> {
     let mut props = WriterProperties::builder()
-        .set_compression(Compression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL)?))
+        .set_compression(codec(compression)?)
         .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .set_max_row_group_bytes(Some(ROW_GROUP_BYTES))
         .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()));
@@ -92,16 +108,34 @@ pub(super) fn properties(columns: &[Column], metadata: Vec<(String, String)>) ->
     Ok(props.build())
 }
 
-/// A Parquet writer of `columns` to `out` with the footer key-value `metadata`.
-pub(crate) fn open(out: Out, columns: &[Column], metadata: Vec<(String, String)>) -> Result<Writer<Parquet>> {
-    open_grouped(out, columns, metadata, ROW_GROUP_ROWS)
+/// A Parquet writer of `columns` to `out` with the footer key-value `metadata`, its column
+/// chunks compressed with `compression`.
+pub(crate) fn open(
+    out: Out,
+    columns: &[Column],
+    metadata: Vec<(String, String)>,
+    compression: cli::Compression,
+) -> Result<Writer<Parquet>> {
+    open_with(out, columns, metadata, compression, ROW_GROUP_ROWS)
 }
 
-/// [`open`] with row groups of at most `group_rows` rows.
+/// [`open`] with zstd and row groups of at most `group_rows` rows.
+#[cfg(test)]
 pub(crate) fn open_grouped(
     out: Out,
     columns: &[Column],
     metadata: Vec<(String, String)>,
+    group_rows: usize,
+) -> Result<Writer<Parquet>> {
+    open_with(out, columns, metadata, cli::Compression::Zstd, group_rows)
+}
+
+/// [`open`] with row groups of at most `group_rows` rows.
+fn open_with(
+    out: Out,
+    columns: &[Column],
+    metadata: Vec<(String, String)>,
+    compression: cli::Compression,
     group_rows: usize,
 ) -> Result<Writer<Parquet>> {
     let schema = Arc::new(arrow_schema(columns));
@@ -110,7 +144,7 @@ pub(crate) fn open_grouped(
     let with_metadata = Arc::new(
         Schema::clone(&schema).with_metadata(metadata.iter().cloned().collect::<std::collections::HashMap<_, _>>()),
     );
-    let props = properties(columns, metadata)?;
+    let props = properties(columns, metadata, compression)?;
     let out = FooterPatch::new(out, &schema);
     // ArrowWriter adds the Arrow schema to the footer; its halves encode in parallel
     let (file, factory) = ArrowWriter::try_new(out, with_metadata, Some(props))

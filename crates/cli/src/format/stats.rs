@@ -220,7 +220,7 @@ mod tests {
         }
         let cols = Column::all();
         let ours = encode_all(|out| open_grouped(out, &cols, Vec::new(), 16), &rows);
-        let props = properties(&cols, Vec::new())
+        let props = properties(&cols, Vec::new(), crate::cli::Compression::Zstd)
             .unwrap()
             .into_builder()
             .set_statistics_enabled(EnabledStatistics::Chunk)

@@ -177,6 +177,8 @@ fn bad_columns_frames_threads() {
     fails(d, &["--frame", "world"], &["--frame", "world"]);
     fails(d, &["--threads", "0"], &["--threads", "'0'"]);
     fails(d, &["--format", "xlsx"], &["--format", "xlsx"]);
+    fails(d, &["--compression", "gzip"], &["--compression", "gzip", "zstd, lz4, snappy, none"]);
+    fails(d, &["--compression", "LZ4_RAW"], &["--compression", "LZ4_RAW"]);
 }
 
 #[test]

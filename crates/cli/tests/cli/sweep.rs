@@ -227,3 +227,60 @@ fn default_grid_and_other_frames() {
         }
     }
 }
+
+/// Whether a column chunk's codec is the one asked for.
+type IsCodec = fn(Compression) -> bool;
+
+/// `--compression`: every column chunk carries the codec asked for (LZ4 as Parquet's
+/// LZ4_RAW), and the map is the zstd one cell for cell (floats bit for bit, nulls in the
+/// same places), with the same schema and footer metadata.
+#[test]
+fn compression_codecs_in_every_column_chunk() {
+    let dir = tempfile::tempdir().unwrap();
+    let zstd = read_parquet(&sweep(dir.path(), "zstd.parquet", &[]));
+    let codecs: [(&str, IsCodec); 4] = [
+        ("zstd", |c| matches!(c, Compression::ZSTD(_))),
+        ("lz4", |c| c == Compression::LZ4_RAW),
+        ("snappy", |c| c == Compression::SNAPPY),
+        ("none", |c| c == Compression::UNCOMPRESSED),
+    ];
+    for (name, is_it) in codecs {
+        let pq = read_parquet(&sweep(dir.path(), &format!("{name}.parquet"), &["--compression", name]));
+        for rg in pq.meta.row_groups() {
+            for c in rg.columns() {
+                assert!(is_it(c.compression()), "--compression {name}: {:?} is {:?}", c.column_path(), c.compression());
+            }
+        }
+        assert_eq!(pq.schema, zstd.schema, "--compression {name}");
+        assert_eq!(pq.kv, zstd.kv, "--compression {name}");
+        assert_eq!(pq.table.names, zstd.table.names);
+        assert_eq!(pq.table.rows.len(), zstd.table.rows.len());
+        for (i, (a, b)) in pq.table.rows.iter().zip(&zstd.table.rows).enumerate() {
+            for (j, (x, y)) in a.iter().zip(b).enumerate() {
+                assert!(x.same(*y), "--compression {name}: row {i} {}: {x:?} vs zstd {y:?}", pq.table.names[j]);
+            }
+        }
+    }
+    assert_eq!(files(dir.path()), ["lz4.parquet", "none.parquet", "snappy.parquet", "zstd.parquet"]);
+}
+
+/// `--compression` is Parquet's: with a CSV output it is refused, naming the flag, the
+/// value and the output, and nothing is written.
+#[test]
+fn compression_is_refused_for_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    for out in ["map.csv", "-"] {
+        let a = bin()
+            .args(["--grid", GRID, "-q", "--compression", "lz4", "--out", out])
+            .current_dir(dir.path())
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+        assert!(
+            stderr.contains("--compression lz4") && stderr.contains("Parquet only") && stderr.contains(out),
+            "{stderr}"
+        );
+        assert!(a.get_output().stdout.is_empty());
+    }
+    assert!(files(dir.path()).is_empty());
+}

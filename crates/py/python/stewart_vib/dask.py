@@ -21,7 +21,7 @@ import shutil
 import threading
 import uuid
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from ._native import Platform, StewartError, Summary, column_info
 from ._result import _SUMMARY_COLUMNS, Grid, _need, to_arrow
@@ -29,7 +29,13 @@ from ._result import _SUMMARY_COLUMNS, Grid, _need, to_arrow
 if TYPE_CHECKING:
     from ._native import FrameLike
 
-__all__ = ["SHARD_POSES", "shard_path", "sweep_to_parquet"]
+__all__ = ["COMPRESSIONS", "SHARD_POSES", "shard_path", "sweep_to_parquet"]
+
+Compression = Literal["zstd", "lz4", "snappy", "none"]
+
+COMPRESSIONS: tuple[Compression, ...] = ("zstd", "lz4", "snappy", "none")
+"""The ``compression`` choices of :func:`sweep_to_parquet`: the CLI's ``--compression`` ones
+(``lz4`` is Parquet's LZ4_RAW codec, as pyarrow writes it)."""
 
 SHARD_POSES = 1_000_000
 """The default shard size: about this many poses per task (a shard is held in memory, about
@@ -102,7 +108,7 @@ def sweep_to_parquet(
     frame: FrameLike | None = None,
     shards: int | None = None,
     overwrite: bool = False,
-    compression: str = "zstd",
+    compression: Compression = "zstd",
 ) -> Summary:
     """Sweep ``grid`` (the CLI's syntax) on the workers of the ``distributed`` ``client`` into
     the folder ``path``, one Parquet file per shard (``shard=K/part.parquet``, see
@@ -125,6 +131,8 @@ def sweep_to_parquet(
     ``damping_scale_req`` (the ``design`` group), the summary has the damping design too,
     as ``stewart-sweep summary PATH`` of the folder has. A folder that already holds ``shard=*``
     entries is an error unless ``overwrite=True``, which removes those entries first.
+    ``compression`` is the files' codec, one of :data:`COMPRESSIONS` (the CLI's
+    ``--compression``): ``"zstd"`` (the default), ``"lz4"``, ``"snappy"`` or ``"none"``.
 
     Any bad argument raises ``StewartError`` (or ``TypeError``) before a task is sent; a
     task's failure is raised here, after the other tasks ended.
@@ -154,6 +162,8 @@ def sweep_to_parquet(
         n = shards
     if not isinstance(compression, str):
         raise TypeError(f"compression: must be a Parquet codec name (got {type(compression).__name__})")
+    if compression not in COMPRESSIONS:
+        raise StewartError(f"compression: must be one of {', '.join(COMPRESSIONS)} (got {compression!r})")
     old = sorted(e for e in os.listdir(folder) if e.startswith("shard=")) if os.path.isdir(folder) else []
     if old and not overwrite:
         raise StewartError(
