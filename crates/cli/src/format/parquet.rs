@@ -1,22 +1,25 @@
-//! Parquet: arrow-rs, zstd, no dictionaries, statistics per column chunk (see
+//! Parquet: zstd (or `--compression`), no dictionaries, statistics per column chunk (see
 //! [`super::stats`]), the column orders every reader trusts (see [`super::footer`]) and
-//! the sweep's key-value metadata in the footer. Pieces of rows are laid out as one Arrow
-//! array per column; the encoder writes a window's arrays column by column, in parallel,
-//! into the open row group and hands finished row groups to the sink.
+//! the sweep's key-value metadata in the footer. Pieces of rows are laid out as one typed
+//! buffer per column (the values, and definition levels only where a nullable column has
+//! nulls); the encoder writes a window's buffers column by column, in parallel, with
+//! parquet-rs's typed column writers into in-memory column chunks of the open row group,
+//! and hands finished row groups to the sink, which splices the chunks into the file.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, Result};
-use arrow_array::{ArrayRef, BooleanArray, Float64Array, UInt64Array};
-use arrow_buffer::NullBuffer;
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use bytes::Bytes;
 use parquet::arrow::ArrowWriter;
-use parquet::arrow::arrow_writer::{ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves};
 use parquet::basic::{Compression, Encoding, ZstdLevel};
+use parquet::column::page::{CompressedPage, PageWriteSpec, PageWriter};
+use parquet::column::writer::{ColumnCloseResult, ColumnWriter, get_column_writer};
+use parquet::errors::ParquetError;
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
-use parquet::file::writer::SerializedFileWriter;
-use parquet::schema::types::ColumnPath;
+use parquet::file::properties::{EnabledStatistics, WriterProperties, WriterPropertiesPtr};
+use parquet::file::writer::{SerializedFileWriter, SerializedPageWriter, TrackedWrite};
+use parquet::schema::types::{ColumnDescPtr, ColumnPath};
 use rayon::prelude::*;
 use stewart_vib::{Column, ColumnType, Read, Row};
 
@@ -45,33 +48,90 @@ pub(crate) fn codec(c: cli::Compression) -> Result<Compression> {
     })
 }
 
-/// Arrow arrays of a column selection, for a Parquet file.
+/// Typed column buffers of a column selection, for a Parquet file.
 pub(crate) struct Parquet {
     columns: Vec<Column>,
 }
 
-/// A piece of rows as one Arrow array per column, `rows` long.
-pub(crate) struct Arrays {
+/// A piece of rows as one typed buffer per column, `rows` long.
+pub(crate) struct Piece {
     rows: usize,
-    arrays: Vec<ArrayRef>,
+    columns: Vec<Values>,
 }
 
-/// A finished row group: one chunk per column, in schema order.
-pub(crate) type RowGroup = Vec<ArrowColumnChunk>;
+/// The values of one column of a piece, as parquet-rs's column writers take them: for a
+/// nullable column only the non-null values, in order, and the definition levels (1 for
+/// a value, 0 for a null) only if there is a null, `None` otherwise (the usual case:
+/// every pose reachable).
+enum Values {
+    /// Pose ids: Parquet stores UINT_64 as INT64, the same bits.
+    Int(Vec<i64>),
+    Float(Vec<f64>, Option<Vec<i16>>),
+    Bool(Vec<bool>, Option<Vec<i16>>),
+}
+
+/// A finished row group: one column chunk per column, in schema order, each its encoded
+/// bytes and what the column writer reported when closed (offsets within the bytes).
+pub(crate) type RowGroup = Vec<(Bytes, ColumnCloseResult)>;
 
 impl Format for Parquet {
-    type Piece = Arrays;
+    type Piece = Piece;
     type Chunk = RowGroup;
     type Encoder = ParquetEncoder;
     type Sink = ParquetSink;
 
-    fn prepare(&self, rows: &[Row]) -> Arrays {
-        Arrays { rows: rows.len(), arrays: self.columns.iter().map(|&c| column_array(c, rows)).collect() }
+    fn prepare(&self, rows: &[Row]) -> Piece {
+        Piece { rows: rows.len(), columns: self.columns.iter().map(|&c| column_values(c, rows)).collect() }
     }
 }
 
-/// arrow-rs computes no statistics: [`ChunkStats`] does, per column chunk, at a fraction
-/// of the cost (arrow-rs's per-value statistics took 8 % of the sweep's instructions).
+/// The values of column `c` of `rows`, read as the column table says: one typed loop per
+/// column (no per-cell dispatch on the column).
+fn column_values(c: Column, rows: &[Row]) -> Values {
+    match c.read() {
+        #[allow(clippy::cast_possible_wrap)]
+        Read::PoseId => Values::Int(rows.iter().map(|r| r.pose_id as i64).collect()),
+        Read::Coordinate(i) => Values::Float(rows.iter().map(|r| r.coordinates_deg[i]).collect(), None),
+        Read::Leg(i) => Values::Float(rows.iter().map(|r| r.leg_lengths[i]).collect(), None),
+        Read::Reachable => Values::Bool(rows.iter().map(|r| r.reachable).collect(), None),
+        Read::Float64(get) => {
+            let (v, levels) = optional(rows, get);
+            Values::Float(v, levels)
+        }
+        Read::Boolean(get) => {
+            let (v, levels) = optional(rows, get);
+            Values::Bool(v, levels)
+        }
+    }
+}
+
+/// The non-null values of a nullable column, and its definition levels if a cell is null.
+fn optional<T: Copy>(rows: &[Row], get: fn(&Row) -> Option<T>) -> (Vec<T>, Option<Vec<i16>>) {
+    let mut values = Vec::with_capacity(rows.len());
+    let mut levels: Option<Vec<i16>> = None;
+    for (k, r) in rows.iter().enumerate() {
+        let v = get(r);
+        if let Some(v) = v {
+            values.push(v);
+        }
+        match (&mut levels, v.is_some()) {
+            (Some(l), valid) => l.push(i16::from(valid)),
+            (None, true) => {}
+            (None, false) => {
+                // the first null: the rows before it all had values
+                let mut l = Vec::with_capacity(rows.len());
+                l.resize(k, 1);
+                l.push(0);
+                levels = Some(l);
+            }
+        }
+    }
+    (values, levels)
+}
+
+/// Chunk statistics are [`ChunkStats`]'s, computed from the typed buffers at a fraction of
+/// the cost of parquet-rs's per-value statistics (which took 8 % of the sweep's
+/// instructions): parquet-rs computes none.
 const STATISTICS: EnabledStatistics = EnabledStatistics::None;
 
 /// The Parquet writer's properties: `compression`, no dictionaries, no statistics from
@@ -146,71 +206,207 @@ fn open_with(
     );
     let props = properties(columns, metadata, compression)?;
     let out = FooterPatch::new(out, &schema);
-    // ArrowWriter adds the Arrow schema to the footer; its halves encode in parallel
-    let (file, factory) = ArrowWriter::try_new(out, with_metadata, Some(props))
+    // ArrowWriter writes the file's schema and adds the Arrow schema to the footer; the
+    // column chunks are encoded by typed column writers of that schema, in parallel
+    let (file, _) = ArrowWriter::try_new(out, with_metadata, Some(props))
         .and_then(ArrowWriter::into_serialized_writer)
         .context("could not start the Parquet file")?;
-    let encoder = ParquetEncoder { schema, factory, group: None, groups: 0, group_rows };
+    let descr = file.schema_descr();
+    let columns_descr: Vec<ColumnDescPtr> = (0..descr.num_columns()).map(|i| descr.column(i)).collect();
+    let encoder = ParquetEncoder {
+        schema,
+        props: file.properties().clone(),
+        hints: vec![0; columns_descr.len()],
+        columns: columns_descr,
+        group: None,
+        group_rows,
+        ones: Vec::new(),
+    };
     Ok(Writer { format: Parquet { columns: columns.to_vec() }, encoder, sink: ParquetSink { file } })
+}
+
+/// The encoded pages of a column chunk, and how many rows they hold.
+struct Pages {
+    out: TrackedWrite<Vec<u8>>,
+    rows: u64,
+}
+
+/// A [`PageWriter`] into memory: each page serialised (its header and bytes) as
+/// parquet-rs's file writer does, into a buffer shared with the [`ChunkWriter`] (the
+/// column writer owns its page writer, and the buffer is taken back when it is closed).
+struct SharedPages(Arc<Mutex<Pages>>);
+
+impl PageWriter for SharedPages {
+    fn write_page(&mut self, page: CompressedPage) -> parquet::errors::Result<PageWriteSpec> {
+        let mut pages = self.0.lock().map_err(|_| ParquetError::General("a column writer panicked".into()))?;
+        let rows = u64::from(page.num_values());
+        let spec = SerializedPageWriter::new(&mut pages.out).write_page(page)?;
+        pages.rows += rows;
+        Ok(spec)
+    }
+
+    fn close(&mut self) -> parquet::errors::Result<()> {
+        Ok(())
+    }
+}
+
+/// One column chunk being written: the typed column writer, its pages so far, and the
+/// statistics of its values.
+struct ChunkWriter {
+    writer: ColumnWriter<'static>,
+    pages: Arc<Mutex<Pages>>,
+    stats: ChunkStats,
+    /// Whether the column is nullable (definition levels written).
+    nullable: bool,
+    /// Rows given to the writer.
+    rows: u64,
+    /// Bits per value before encoding (the estimate of the open page's size).
+    bits: u64,
+}
+
+/// A buffer's values of rows `offset .. offset + len`, and those rows' definition levels:
+/// `levels`' own, or `ones` (every row has a value) when it has none.
+fn rows_of<'a, T>(
+    values: &'a [T],
+    levels: Option<&'a [i16]>,
+    ones: &'a [i16],
+    offset: usize,
+    len: usize,
+) -> (&'a [T], &'a [i16]) {
+    match levels {
+        None => (&values[offset..offset + len], &ones[..len]),
+        Some(l) => {
+            let count = |l: &[i16]| l.iter().filter(|&&d| d == 1).count();
+            let (start, n) = (count(&l[..offset]), count(&l[offset..offset + len]));
+            (&values[start..start + n], &l[offset..offset + len])
+        }
+    }
+}
+
+/// A buffer's definition levels, refused for a column that is not nullable.
+fn levels(l: Option<&[i16]>, nullable: bool) -> parquet::errors::Result<Option<&[i16]>> {
+    match (l, nullable) {
+        (Some(_), false) => Err(ParquetError::General("a null in a column that is not nullable".into())),
+        (l, _) => Ok(l),
+    }
+}
+
+impl ChunkWriter {
+    fn new(descr: &ColumnDescPtr, props: &WriterPropertiesPtr, kind: &DataType, capacity: usize) -> Self {
+        let pages = Arc::new(Mutex::new(Pages { out: TrackedWrite::new(Vec::with_capacity(capacity)), rows: 0 }));
+        let writer = get_column_writer(descr.clone(), props.clone(), Box::new(SharedPages(pages.clone())));
+        let bits = if *kind == DataType::Boolean { 1 } else { 64 };
+        ChunkWriter { writer, pages, stats: ChunkStats::new(kind), nullable: descr.max_def_level() > 0, rows: 0, bits }
+    }
+
+    /// Write rows `offset .. offset + len` of `values`; `ones` holds at least `len` ones.
+    fn write(&mut self, values: &Values, offset: usize, len: usize, ones: &[i16]) -> parquet::errors::Result<()> {
+        let mismatch = || ParquetError::General("a column's values are not of its type".into());
+        let nullable = self.nullable;
+        match (&mut self.writer, values) {
+            (ColumnWriter::Int64ColumnWriter(w), Values::Int(v)) if !nullable => {
+                let v = &v[offset..offset + len];
+                self.stats.add_u64(v);
+                w.write_batch(v, None, None)?;
+            }
+            (ColumnWriter::DoubleColumnWriter(w), Values::Float(v, l)) => {
+                let (v, def) = rows_of(v, levels(l.as_deref(), nullable)?, ones, offset, len);
+                self.stats.add_f64(v, (len - v.len()) as u64);
+                w.write_batch(v, nullable.then_some(def), None)?;
+            }
+            (ColumnWriter::BoolColumnWriter(w), Values::Bool(v, l)) => {
+                let (v, def) = rows_of(v, levels(l.as_deref(), nullable)?, ones, offset, len);
+                self.stats.add_bool(v, (len - v.len()) as u64);
+                w.write_batch(v, nullable.then_some(def), None)?;
+            }
+            _ => return Err(mismatch()),
+        }
+        self.rows += len as u64;
+        Ok(())
+    }
+
+    /// The chunk's encoded bytes so far, and an estimate of its open page's.
+    fn estimated_bytes(&self) -> usize {
+        self.pages.lock().map_or(0, |p| {
+            let open = (self.rows.saturating_sub(p.rows) * self.bits).div_ceil(8);
+            p.out.bytes_written() + usize::try_from(open).unwrap_or(usize::MAX)
+        })
+    }
+
+    /// The finished column chunk, with our statistics in its metadata.
+    fn close(self) -> parquet::errors::Result<(Bytes, ColumnCloseResult)> {
+        let ChunkWriter { writer, pages, stats, .. } = self;
+        let mut close = writer.close()?;
+        let meta = close.metadata.clone();
+        close.metadata = meta.into_builder().set_statistics(stats.statistics()).build()?;
+        // the column writer (and its page writer) is gone: the buffer is ours alone
+        let pages = Arc::try_unwrap(pages)
+            .map_err(|_| ParquetError::General("a column chunk is still being written".into()))?
+            .into_inner()
+            .map_err(|_| ParquetError::General("a column writer panicked".into()))?;
+        Ok((Bytes::from(pages.out.into_inner()?), close))
+    }
 }
 
 /// The open row group of a [`ParquetEncoder`].
 struct OpenGroup {
-    writers: Vec<ArrowColumnWriter>,
-    /// Each column chunk's statistics so far.
-    stats: Vec<ChunkStats>,
+    writers: Vec<ChunkWriter>,
     rows: usize,
 }
 
 /// Encodes Parquet column chunks, every column of a window in parallel.
 pub(crate) struct ParquetEncoder {
     schema: SchemaRef,
-    factory: ArrowRowGroupWriterFactory,
+    props: WriterPropertiesPtr,
+    /// The Parquet schema's columns.
+    columns: Vec<ColumnDescPtr>,
+    /// Each column's bytes in the last row group: the next chunk's buffer is allocated
+    /// that large at once (not regrown and copied as it fills).
+    hints: Vec<usize>,
     group: Option<OpenGroup>,
-    groups: usize,
     /// Rows per row group at most ([`ROW_GROUP_ROWS`]; smaller in tests).
     group_rows: usize,
+    /// Definition levels of rows that all have a value, as long as the longest run
+    /// written so far (kept from window to window).
+    ones: Vec<i16>,
 }
 
-/// Rows `offset .. offset + len` of a piece's arrays.
-type Run<'a> = (&'a [ArrayRef], usize, usize);
+/// Rows `offset .. offset + len` of a piece.
+type Run<'a> = (&'a Piece, usize, usize);
 
 impl ParquetEncoder {
     /// The open row group, opened if there is none.
-    fn open(&mut self) -> Result<&mut OpenGroup> {
-        if self.group.is_none() {
-            let writers = self.factory.create_column_writers(self.groups).context("could not start a row group")?;
-            self.groups += 1;
-            let stats = self.schema.fields().iter().map(|f| ChunkStats::new(f.data_type())).collect();
-            self.group = Some(OpenGroup { writers, stats, rows: 0 });
-        }
-        self.group.as_mut().context("no open row group")
+    fn open(&mut self) -> &mut OpenGroup {
+        let Self { schema, props, columns, hints, group, .. } = self;
+        group.get_or_insert_with(|| {
+            let writers = columns
+                .iter()
+                .zip(schema.fields())
+                .zip(hints.iter())
+                .map(|((d, f), &h)| ChunkWriter::new(d, props, f.data_type(), h + h / 8))
+                .collect();
+            OpenGroup { writers, rows: 0 }
+        })
     }
 
     /// Write `runs` (in order) into the open row group, every column in parallel.
     fn write(&mut self, runs: &[Run]) -> Result<()> {
-        let schema = self.schema.clone();
-        let group = self.open()?;
-        group
-            .writers
-            .par_iter_mut()
-            .zip(group.stats.par_iter_mut())
-            .zip(schema.fields().par_iter())
-            .enumerate()
-            .try_for_each(|(j, ((w, stats), f))| -> parquet::errors::Result<()> {
-                for &(arrays, offset, len) in runs {
-                    let a = &arrays[j];
-                    let part = if offset == 0 && len == a.len() { a.clone() } else { a.slice(offset, len) };
-                    stats.add(&part);
-                    for leaf in compute_leaves(f, &part)? {
-                        w.write(&leaf)?;
-                    }
-                }
-                Ok(())
-            })
-            .context("could not encode Parquet rows")?;
+        let longest = runs.iter().map(|r| r.2).max().unwrap_or(0);
+        if self.ones.len() < longest {
+            self.ones.resize(longest, 1);
+        }
+        let ones = std::mem::take(&mut self.ones);
+        let group = self.open();
+        let written = group.writers.par_iter_mut().enumerate().try_for_each(|(j, w)| {
+            for &(piece, offset, len) in runs {
+                let values = piece.columns.get(j).ok_or_else(|| ParquetError::General("a column is missing".into()))?;
+                w.write(values, offset, len, &ones)?;
+            }
+            Ok::<_, ParquetError>(())
+        });
         group.rows += runs.iter().map(|r| r.2).sum::<usize>();
-        Ok(())
+        self.ones = ones;
+        written.context("could not encode Parquet rows")
     }
 
     /// Close the open row group (its column chunks, in parallel).
@@ -219,34 +415,30 @@ impl ParquetEncoder {
         let chunks = group
             .writers
             .into_par_iter()
-            .zip(group.stats)
-            .map(|(w, stats)| {
-                let mut chunk = w.close()?;
-                let meta = chunk.close().metadata.clone();
-                chunk.close_mut().metadata = meta.into_builder().set_statistics(stats.statistics()).build()?;
-                Ok(chunk)
-            })
-            .collect::<parquet::errors::Result<Vec<_>>>()
+            .map(ChunkWriter::close)
+            .collect::<parquet::errors::Result<RowGroup>>()
             .context("could not close a Parquet row group")?;
+        for (h, (bytes, _)) in self.hints.iter_mut().zip(&chunks) {
+            *h = bytes.len();
+        }
         Ok(Some(chunks))
     }
 }
 
 impl Encode for ParquetEncoder {
-    type Piece = Arrays;
+    type Piece = Piece;
     type Chunk = RowGroup;
 
-    fn encode(&mut self, window: Vec<Arrays>) -> Result<Vec<RowGroup>> {
+    fn encode(&mut self, window: Vec<Piece>) -> Result<Vec<RowGroup>> {
         let mut out = Vec::new();
         let mut runs: Vec<Run> = Vec::new();
         let mut in_runs = 0;
         for p in &window {
-            let Arrays { rows, arrays } = p;
             let mut offset = 0;
-            while offset < *rows {
-                let room = self.group_rows - self.open()?.rows - in_runs;
-                let len = room.min(rows - offset);
-                runs.push((arrays, offset, len));
+            while offset < p.rows {
+                let room = self.group_rows - self.open().rows - in_runs;
+                let len = room.min(p.rows - offset);
+                runs.push((p, offset, len));
                 (in_runs, offset) = (in_runs + len, offset + len);
                 if len == room {
                     // the row group is full
@@ -258,7 +450,7 @@ impl Encode for ParquetEncoder {
         }
         if !runs.is_empty() {
             self.write(&runs)?;
-            let bytes: usize = self.open()?.writers.iter().map(ArrowColumnWriter::get_estimated_total_bytes).sum();
+            let bytes: usize = self.open().writers.iter().map(ChunkWriter::estimated_bytes).sum();
             if bytes >= ROW_GROUP_BYTES {
                 out.extend(self.close_group()?);
             }
@@ -281,8 +473,8 @@ impl Sink for ParquetSink {
 
     fn write(&mut self, chunks: RowGroup) -> Result<()> {
         let mut group = self.file.next_row_group().context("could not start a Parquet row group")?;
-        for chunk in chunks {
-            chunk.append_to_row_group(&mut group).context("could not write Parquet rows")?;
+        for (bytes, close) in chunks {
+            group.append_column(&bytes, close).context("could not write Parquet rows")?;
         }
         group.close().context("could not close a Parquet row group")?;
         Ok(())
@@ -312,52 +504,19 @@ pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
     )
 }
 
-/// The Arrow array of column `c` of `rows`, read as the column table says: one typed loop
-/// per column (no per-cell dispatch on the column), and no validity buffer when nothing is
-/// null (the common case: every pose reachable).
-pub(crate) fn column_array(c: Column, rows: &[Row]) -> ArrayRef {
+/// The Arrow array of column `c` of `rows` (for the tests' reference files written by
+/// arrow-rs's own writer).
+#[cfg(test)]
+pub(crate) fn column_array(c: Column, rows: &[Row]) -> arrow_array::ArrayRef {
+    use arrow_array::{BooleanArray, Float64Array, UInt64Array};
     match c.read() {
         Read::PoseId => Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.pose_id))),
         Read::Coordinate(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates_deg[i]))),
         Read::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[i]))),
-        Read::Reachable => Arc::new(BooleanArray::new(rows.iter().map(|r| r.reachable).collect(), None)),
-        Read::Float64(get) => floats(rows, get),
-        Read::Boolean(get) => booleans(rows, get),
+        Read::Reachable => Arc::new(BooleanArray::from(rows.iter().map(|r| r.reachable).collect::<Vec<_>>())),
+        Read::Float64(get) => Arc::new(rows.iter().map(get).collect::<Float64Array>()),
+        Read::Boolean(get) => Arc::new(rows.iter().map(get).collect::<BooleanArray>()),
     }
-}
-
-/// A nullable float column: one call of the reader per cell, and a second pass for the
-/// validity buffer only when a cell is null.
-fn floats(rows: &[Row], get: fn(&Row) -> Option<f64>) -> ArrayRef {
-    let mut nulls = 0usize;
-    let values: Vec<f64> = rows
-        .iter()
-        .map(|r| {
-            let v = get(r);
-            nulls += usize::from(v.is_none());
-            v.unwrap_or(0.0)
-        })
-        .collect();
-    Arc::new(Float64Array::new(values.into(), validity(rows, nulls, |r| get(r).is_some())))
-}
-
-/// A nullable boolean column, as [`floats`].
-fn booleans(rows: &[Row], get: fn(&Row) -> Option<bool>) -> ArrayRef {
-    let mut nulls = 0usize;
-    let values = rows
-        .iter()
-        .map(|r| {
-            let v = get(r);
-            nulls += usize::from(v.is_none());
-            v.unwrap_or(false)
-        })
-        .collect();
-    Arc::new(BooleanArray::new(values, validity(rows, nulls, |r| get(r).is_some())))
-}
-
-/// The validity buffer of a column with `nulls` null cells, `None` when there are none.
-fn validity(rows: &[Row], nulls: usize, valid: impl Fn(&Row) -> bool) -> Option<NullBuffer> {
-    (nulls > 0).then(|| rows.iter().map(valid).collect())
 }
 
 #[cfg(test)]

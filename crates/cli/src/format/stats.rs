@@ -1,15 +1,14 @@
 //! Parquet column chunk statistics, computed by the sweep instead of arrow-rs: min, max
-//! and null count per column chunk, in one tight loop per array, and the float order key
-//! they are found with.
+//! and null count per column chunk, in one tight loop per typed buffer, and the float
+//! order key they are found with.
 
-use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, UInt64Array};
-use arrow_buffer::NullBuffer;
 use arrow_schema::DataType;
 use parquet::file::statistics::Statistics;
 
-/// Min, max and null count of a column chunk, gathered as its arrays are written: what
+/// Min, max and null count of a column chunk, gathered as its buffers are written: what
 /// arrow-rs writes as chunk statistics (the same values: a test), computed in one tight
-/// loop per array instead of per value inside the column writer. Floats are ordered by
+/// loop per buffer (its non-null values only) instead of per value inside the column
+/// writer. Floats are ordered by
 /// `total_cmp` (so −0 < +0) with NaN skipped, as arrow-rs does; unsigned integers as
 /// unsigned.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,27 +34,26 @@ impl ChunkStats {
         ChunkStats { kind: kind.clone(), range: Range::Empty, nulls: 0 }
     }
 
-    /// Add the values of `a` (of the column's type).
-    pub(super) fn add(&mut self, a: &ArrayRef) {
-        self.nulls += a.null_count() as u64;
-        let next = match a.data_type() {
-            DataType::Float64 => {
-                let a = a.as_any().downcast_ref::<Float64Array>().map(|a| (a.values(), a.nulls()));
-                a.and_then(|(v, n)| f64_range(v, n)).map(|(lo, hi)| Range::F64(lo, hi))
-            }
-            DataType::UInt64 => {
-                let a = a.as_any().downcast_ref::<UInt64Array>();
-                a.and_then(|a| u64_range(a.values(), a.nulls())).map(|(lo, hi)| Range::U64(lo, hi))
-            }
-            DataType::Boolean => {
-                let a = a.as_any().downcast_ref::<BooleanArray>();
-                a.and_then(|a| {
-                    let (t, f) = (a.true_count() > 0, a.false_count() > 0);
-                    (t || f).then_some(Range::Bool(!f, t))
-                })
-            }
-            _ => None,
-        };
+    /// Add a float column's non-null `values` and its `nulls`.
+    pub(super) fn add_f64(&mut self, values: &[f64], nulls: u64) {
+        self.nulls += nulls;
+        self.merge(f64_range(values).map(|(lo, hi)| Range::F64(lo, hi)));
+    }
+
+    /// Add pose ids (UINT_64, the bits Parquet's INT64 stores).
+    pub(super) fn add_u64(&mut self, values: &[i64]) {
+        self.merge(u64_range(values).map(|(lo, hi)| Range::U64(lo, hi)));
+    }
+
+    /// Add a boolean column's non-null `values` and its `nulls`.
+    pub(super) fn add_bool(&mut self, values: &[bool], nulls: u64) {
+        self.nulls += nulls;
+        let (t, f) = (values.contains(&true), values.contains(&false));
+        self.merge((t || f).then_some(Range::Bool(!f, t)));
+    }
+
+    /// Widen the range by `next` (none: no values).
+    fn merge(&mut self, next: Option<Range>) {
         let Some(next) = next else { return };
         self.range = match (self.range, next) {
             (Range::F64(a, b), Range::F64(c, d)) => {
@@ -114,29 +112,26 @@ fn key_range(keys: impl Iterator<Item = i64>) -> Option<(i64, i64)> {
     keys.fold(None, |r, k| Some(r.map_or((k, k), |(lo, hi): (i64, i64)| (lo.min(k), hi.max(k)))))
 }
 
-/// Min and max of the non-null, non-NaN values by `total_cmp`; `None` if there are none.
-fn f64_range(values: &[f64], nulls: Option<&NullBuffer>) -> Option<(f64, f64)> {
-    let range = match nulls {
-        None => key_range(values.iter().map(|&x| order_key(x))),
-        Some(n) => key_range(n.valid_indices().map(|i| order_key(values[i]))),
-    };
+/// Min and max of the non-NaN `values` by `total_cmp`; `None` if there are none.
+fn f64_range(values: &[f64]) -> Option<(f64, f64)> {
+    let range = key_range(values.iter().map(|&x| order_key(x)));
     let (lo, hi) = range.map(|(lo, hi)| (from_order_key(lo), from_order_key(hi)))?;
     if !lo.is_nan() && !hi.is_nan() {
         return Some((lo, hi));
     }
     // a NaN sorts beyond ±inf: again without the NaNs (never in sweep output, but exact)
-    let valid = |i: &usize| nulls.is_none_or(|n| n.is_valid(*i)) && !values[*i].is_nan();
-    let range = key_range((0..values.len()).filter(valid).map(|i| order_key(values[i])))?;
+    let range = key_range(values.iter().filter(|x| !x.is_nan()).map(|&x| order_key(x)))?;
     Some((from_order_key(range.0), from_order_key(range.1)))
 }
 
-/// Min and max of the non-null values; `None` if there are none.
-fn u64_range(values: &[u64], nulls: Option<&NullBuffer>) -> Option<(u64, u64)> {
-    let fold = |r: Option<(u64, u64)>, v: u64| Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
-    match nulls {
-        None => values.iter().copied().fold(None, fold),
-        Some(n) => n.valid_indices().map(|i| values[i]).fold(None, fold),
-    }
+/// Min and max of `values`' bits as unsigned integers; `None` if there are none.
+fn u64_range(values: &[i64]) -> Option<(u64, u64)> {
+    #[allow(clippy::cast_sign_loss)]
+    let fold = |r: Option<(u64, u64)>, &v: &i64| {
+        let v = v as u64;
+        Some(r.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+    };
+    values.iter().fold(None, fold)
 }
 
 #[cfg(test)]
@@ -168,16 +163,20 @@ mod tests {
         ];
         let bits = |r: Option<(f64, f64)>| r.map(|(a, b)| (a.to_bits(), b.to_bits()));
         for (v, want) in cases {
-            assert_eq!(bits(f64_range(v, None)), bits(want), "{v:?}");
+            assert_eq!(bits(f64_range(v)), bits(want), "{v:?}");
         }
-        // nulls: positions 1 and 3 masked
-        let n = NullBuffer::from(vec![true, false, true, false, true]);
-        assert_eq!(bits(f64_range(&[1.0, -9.0, 2.0, 99.0, nan], Some(&n))), bits(Some((1.0, 2.0))));
-        assert_eq!(
-            u64_range(&[5, 1, u64::MAX, 7], Some(&NullBuffer::from(vec![true, false, false, true]))),
-            Some((5, 7))
-        );
-        assert_eq!(u64_range(&[], None), None);
+        // pose ids in unsigned order, past 2^63 included
+        #[allow(clippy::cast_possible_wrap)]
+        let ids = [5, 1, u64::MAX as i64, 7];
+        assert_eq!(u64_range(&ids), Some((1, u64::MAX)));
+        assert_eq!(u64_range(&[]), None);
+        let mut b = ChunkStats::new(&DataType::Boolean);
+        b.add_bool(&[], 3);
+        assert_eq!(b.range, Range::Empty);
+        b.add_bool(&[true, true], 1);
+        assert_eq!(b.range, Range::Bool(true, true));
+        b.add_bool(&[false], 0);
+        assert_eq!((b.range, b.nulls), (Range::Bool(false, true), 4));
         // the key is total_cmp's order on random bit patterns
         let mut x = 0x9e37_79b9_7f4a_7c15u64;
         for _ in 0..100_000 {
