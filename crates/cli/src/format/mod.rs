@@ -1,6 +1,6 @@
 //! The output formats, one [`Format`] each, in three parts: the format itself lays out
 //! each piece of rows inside the evaluation's tasks, while the rows are still in cache
-//! (Arrow arrays for Parquet, text for CSV); its encoder turns a window of such pieces into
+//! (typed column buffers for Parquet, text for CSV); its encoder turns a window of such pieces into
 //! file bytes on the sweep's worker threads (Parquet column by column, in parallel); its
 //! sink, on a thread of its own, only appends those bytes to the output. The parts of one
 //! format fit only each other: the types say which pieces an encoder takes and which chunks
