@@ -172,14 +172,19 @@ class Kernel:
         with np.errstate(divide="ignore", invalid="ignore"):
             zeta_osc = np.where(~real & (ev.imag > 0), -re / norm, np.inf).min(axis=1)
         zeta = zeta_osc.copy()
-        # rows with real roots: pair them as the CLI does (slow with fast), one row at a time
-        for i in np.nonzero(real.any(axis=1))[0]:
-            roots = np.sort(-re[i][real[i]])
-            h = len(roots) // 2
-            for j in range(h):
-                x, y = max(roots[h - 1 - j], 0.0), max(roots[h + j], 0.0)
-                wn = math.sqrt(x * y)
-                zeta[i] = min(zeta[i], (x + y) / (2.0 * wn) if wn > 1e-12 * scale[i, 0] else 0.0)
+        # real roots, paired as the CLI pairs them (the slowest slow root with the fastest
+        # fast one): each row's −Re of its real roots sorted ascending (the others NaN, last)
+        roots = np.sort(np.where(real, -re, np.nan), axis=1)
+        half = real.sum(axis=1) // 2
+        rows = np.arange(n)
+        for j in range(6):
+            has = j < half
+            x = np.maximum(roots[rows, np.maximum(half - 1 - j, 0)], 0.0)
+            y = np.maximum(roots[rows, np.minimum(half + j, 11)], 0.0)
+            wn = np.sqrt(x * y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                z = np.where(wn > 1e-12 * scale[:, 0], (x + y) / (2.0 * wn), 0.0)
+            zeta = np.where(has, np.minimum(zeta, z), zeta)
         # Duffin: all real, a gap between the 6th and 7th, −Q(σ) ≻ 0 at its midpoint
         over = real.all(axis=1)
         if over.any():
