@@ -96,8 +96,9 @@ def test_evaluate_equals_a_loop_over_the_per_pose_methods(rng, damping):
 
 @pytest.mark.parametrize("damping", ["proportional", "general"])
 def test_default_columns_equal_the_per_pose_methods(rng, damping):
-    """The default columns alone take the core's fast kernel (extreme eigenvalues only) when
-    damping is proportional: still the per-pose methods' numbers, to 1e-9."""
+    """The default columns alone take the core's fast kernel (extreme eigenvalues with
+    proportional damping, its general QR path otherwise): still the per-pose methods'
+    numbers, to 1e-9."""
     p = sv.Platform.from_dict(random_platform_dict(rng, damping, stroke=True))
     poses = np.array([random_pose(rng) for _ in range(60)])
     for frame in ["com", "platform", random_frame(rng)]:

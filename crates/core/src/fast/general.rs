@@ -283,7 +283,7 @@ impl Lane {
             return;
         }
         let (lo, hi) = (self.lo, self.hi);
-        let (trace, det) = if self.its % 10 == 0 {
+        let (trace, det) = if self.its.is_multiple_of(10) {
             // ad-hoc shifts (EISPACK's): break a cycle
             let x = at(h, hi, hi - 1).abs() + at(h, hi - 1, hi - 2).abs();
             (1.5 * x, x * x)

@@ -325,9 +325,9 @@ impl Kernel {
             }
             if let Some(joints) = &self.joints {
                 let general = matches!(self.damping, Damping::General(_));
-                joints.add_leg(s, i, inv, &u, &w, &mut k, &mut joint_moments[0]);
+                joints.add(s, i, joints.stiffness[i], inv, &u, &w, &mut k, &mut joint_moments[0]);
                 if general {
-                    joints.add_friction(s, i, inv, &u, &w, &mut dl, &mut joint_moments[1]);
+                    joints.add(s, i, joints.damping[i], inv, &u, &w, &mut dl, &mut joint_moments[1]);
                 }
             }
             if let Some(bodies) = &self.bodies {
@@ -397,9 +397,9 @@ impl Kernel {
             out[j] = if general {
                 let n = if self.bodies.is_some() { lane_matrix(&n, j) } else { Mat6::from_diagonal(&self.d.into()) };
                 let (k, d) = (lane_matrix(&k, j), lane_matrix(&dl, j));
-                (self.general_values(lo, hi, damped[j], &k, &d, &n)?, [lo, hi, lo])
+                (Self::general_values(lo, hi, damped[j], &k, &d, &n)?, [lo, hi, lo])
             } else {
-                (self.values(xi, lo, hi, min_eig), [lo, hi, min_eig])
+                (Self::values(xi, lo, hi, min_eig), [lo, hi, min_eig])
             };
         }
         if self.modes {
@@ -416,7 +416,6 @@ impl Kernel {
     /// eigenvalues (`None`: the lane did not converge, solved by faer instead); `k`, `d`,
     /// `n` the matrices in the com frame, for Duffin's certificate (frame-invariant).
     fn general_values(
-        &self,
         lo: f64,
         hi: f64,
         eigenvalues: Option<[crate::math::Complex; 12]>,
@@ -445,7 +444,7 @@ impl Kernel {
     }
 
     /// The default values from the extremes.
-    fn values(&self, xi: f64, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
+    fn values(xi: f64, lo: f64, hi: f64, min_eig: f64) -> DefaultValues {
         let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
         let singular = crate::analysis::is_singular(mu2_min, mu2_max);
         let (mu_min, mu_max) = (mu2_min.sqrt(), mu2_max.sqrt());
@@ -518,39 +517,9 @@ impl JointTerms {
         }
     }
 
-    /// Add leg `i`'s stiffness terms to `k` (lower triangle) and their `βᵢ(1, b, bbᵀ)` to
+    /// Add leg `i`'s terms with the coefficients `[c_b, c_p]` (its stiffness into `K`, or
+    /// its friction into `D`) to `m` (lower triangle), and their `βᵢ(1, b, bbᵀ)` to
     /// `moments`; `inv_length = 1/L`.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn add_leg<S: Simd>(
-        &self,
-        s: S,
-        i: usize,
-        inv_length: F<S>,
-        u: &[F<S>; 3],
-        w: &[F<S>; 6],
-        k: &mut Lower<S>,
-        moments: &mut Moments<S>,
-    ) {
-        self.add(s, i, self.stiffness[i], inv_length, u, w, k, moments);
-    }
-
-    /// [`JointTerms::add_leg`] with the friction coefficients, into `D`.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn add_friction<S: Simd>(
-        &self,
-        s: S,
-        i: usize,
-        inv_length: F<S>,
-        u: &[F<S>; 3],
-        w: &[F<S>; 6],
-        d: &mut Lower<S>,
-        moments: &mut Moments<S>,
-    ) {
-        self.add(s, i, self.damping[i], inv_length, u, w, d, moments);
-    }
-
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn add<S: Simd>(

@@ -29,7 +29,7 @@ use pulp::Simd;
 
 use super::lanes::{F, M, MAX_LANES};
 use super::tridiagonal::{Lower, N, lane_matrix};
-use super::{Kernel, cholesky_column};
+use super::{Kernel, cholesky};
 use crate::analysis::modes::harmonic_modes;
 use crate::error::Result;
 use crate::math::Mat6;
@@ -197,14 +197,7 @@ impl Kernel {
         // the screws, column by column: D^{-1/2} z, or L⁻ᵀ z (N = LLᵀ)
         let mut screws = [[zero; N]; N];
         if self.bodies.is_some() {
-            let mut l: Lower<S> = [[zero; N]; N];
-            let mut inv = [zero; N];
-            cholesky_column::<S, 0>(s, n, &mut l, &mut inv);
-            cholesky_column::<S, 1>(s, n, &mut l, &mut inv);
-            cholesky_column::<S, 2>(s, n, &mut l, &mut inv);
-            cholesky_column::<S, 3>(s, n, &mut l, &mut inv);
-            cholesky_column::<S, 4>(s, n, &mut l, &mut inv);
-            cholesky_column::<S, 5>(s, n, &mut l, &mut inv);
+            let (l, inv) = cholesky(s, n);
             for c in 0..N {
                 for i in (0..N).rev() {
                     let mut x = z[i][c];
