@@ -3,7 +3,7 @@
 //! and gives the default build's bits: the rows of a small sweep evaluated here equal,
 //! bit for bit, the CSV that the default build of `stewart-sweep` writes (its path in
 //! `STEWART_SWEEP_BIN`, set by `scripts/test.sh`; CSV floats are shortest round-trip), for
-//! the default platform and for real struts on the fast kernel.
+//! the default platform, for real struts on the fast kernel, and on its general path.
 
 use std::process::Command;
 
@@ -47,6 +47,17 @@ fn x86_v4_build_gives_the_default_builds_bits_on_real_struts() {
     std::fs::write(&file, p.to_json()).unwrap();
     same_bits_as_the_default_build(&p, Some(&file));
     std::fs::remove_file(&file).unwrap();
+}
+
+/// The general path (non-proportional damping: the 12 damped eigenvalues by the lanes' QR
+/// iteration): `examples/hydraulic-struts.toml` as it is, with joint friction and a
+/// constant `δ` on `k(L)`.
+#[test]
+fn x86_v4_build_gives_the_default_builds_bits_on_the_general_path() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/hydraulic-struts.toml");
+    let p = Platform::from_path(path).unwrap();
+    assert!(p.proportional_xi().is_none() && !p.joints().is_free());
+    same_bits_as_the_default_build(&p, Some(std::path::Path::new(path)));
 }
 
 /// The default build's CSV of a small sweep of `platform` (written to `file`; `None`: the
