@@ -59,25 +59,27 @@ pub use analysis::overdamping::{
     Overdamping, damping_scale_req, duffin_certificate, leg_wise_terms, overdamping_general, overdamping_matrix,
     overdamping_proportional, xi_req,
 };
+pub use analysis::statics::Statics;
 pub use analysis::{Analysis, Matrices, SINGULAR_CONDITION, condition_number};
 pub use certify::{CellRecord, CellStatus, Certificate, CertifyOptions, CertifyVerdict, PoseBox};
 pub use error::{Error, Result};
 pub use frame::{Frame, FrameChoice};
 pub use math::{Complex, Mat3, Mat6, Rot3, Screw, Vec3, Wrench, q0, symmetrize};
 pub use platform::config::{
-    ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, PayloadFile,
-    PerLeg, PlatformFile, SymmetricFile,
+    ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, LoadFile,
+    PayloadFile, PerLeg, PlatformFile, SymmetricFile,
 };
 pub use platform::{
-    Actuator, Joint, Joints, LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, MIN_LEG_LENGTH, Payload,
-    Platform,
+    Actuator, Joint, Joints, LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, Load, MIN_LEG_LENGTH,
+    Payload, Platform,
 };
 pub use pose::{AXES, Pose};
 pub use screw::{ScrewAxis, reciprocal_product, screw_axis, skew};
 pub use sweep::{
     Axis, COLUMNS, Column, ColumnDef, ColumnType, DEFAULT_COLUMNS, DampingBasis, DesignedDamping, Evaluator, Extreme,
     Grid, Group, METADATA_PREFIX, ModeValues, PIECE_POSES, Read, Row, RowValues, Shard, Source, Summary, Value,
-    Verdict, WINDOW_POSES, fmt_pose, markdown_table, metadata, parse_columns, pieces, select_columns,
+    Verdict, WINDOW_POSES, default_columns, fmt_pose, markdown_table, metadata, parse_columns, pieces,
+    select_columns, with_platform_defaults,
 };
 
 /// The fast kernel's parts, for the project's own tests, benches and profiling examples:

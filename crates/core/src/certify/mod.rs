@@ -436,6 +436,15 @@ impl Platform {
     /// ```
     pub fn certify(&self, pose_box: &PoseBox, options: &CertifyOptions) -> Result<Certificate> {
         let options = CertifyOptions::new(options.tol, options.max_evals)?.with_cells(options.cells);
+        if self.load().is_some() {
+            return Err(Error::invalid(
+                "[load]",
+                "given",
+                "the workspace certificate does not yet bound the loaded platform (its leg forces and \
+                 geometric stiffness vary over the box); certify the platform without [load], or map the \
+                 loaded one with the sweep",
+            ));
+        }
         if !self.is_ideal() {
             let what = if self.legs().mass().is_some() {
                 "legs.mass"
@@ -447,7 +456,8 @@ impl Platform {
             return Err(Error::invalid(
                 what,
                 "given",
-                "the workspace certificate is implemented for the paper's model only (massless legs of                  constant stiffness, free joints); it is not available for this platform",
+                "the workspace certificate is implemented for the paper's model only (massless legs of \
+                 constant stiffness, free joints); it is not available for this platform",
             ));
         }
         let Some(xi) = self.proportional_xi() else {

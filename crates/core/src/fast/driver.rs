@@ -62,6 +62,7 @@ impl Driver<'_> {
             coordinates_deg: coordinates,
             leg_lengths: lengths[0],
             reachable: reachable[0],
+            overloaded: false,
             values: None,
         };
         if !row.reachable {
@@ -175,8 +176,8 @@ impl Driver<'_> {
             if let Some(k) = id.checked_sub(base) {
                 // in place: the row holds no values yet
                 let row = &mut rows[k as usize];
-                (row.pose_id, row.coordinates_deg, row.leg_lengths, row.reachable) =
-                    (id, coordinates, lengths[j], reachable[j]);
+                (row.pose_id, row.coordinates_deg, row.leg_lengths, row.reachable, row.overloaded) =
+                    (id, coordinates, lengths[j], reachable[j], false);
             }
         }
         if !live.iter().any(|&v| v) {
@@ -276,9 +277,9 @@ fn row_values(v: &DefaultValues) -> RowValues {
     let hz = |mu2: f64| mu2.sqrt() / std::f64::consts::TAU;
     RowValues {
         singular: v.singular,
-        f_min_hz: hz(v.mu_squared_min),
-        f_max_hz: hz(v.mu_squared_max),
-        zeta_min: v.zeta_min,
+        f_min_hz: Some(hz(v.mu_squared_min)),
+        f_max_hz: Some(hz(v.mu_squared_max)),
+        zeta_min: Some(v.zeta_min),
         decay_min_per_s: v.decay_min_per_s,
         min_eig: v.min_eig,
         margin: v.margin,
@@ -293,5 +294,7 @@ fn row_values(v: &DefaultValues) -> RowValues {
         }),
         leg_stiffness: None,
         damping_scale_req: None,
+        stable: None,
+        leg_forces: None,
     }
 }

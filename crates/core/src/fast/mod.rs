@@ -170,8 +170,12 @@ pub(crate) struct Located<S: Simd> {
 
 impl Kernel {
     /// Proportional damping (`D = ξK`, joints included) takes the closed form, any other
-    /// the general path ([`general`]). Always `Some`: every platform is served.
+    /// the general path ([`general`]). `None` for a platform with a `[load]`: its statics and
+    /// geometric stiffness are the full analysis's.
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
+        if p.load().is_some() {
+            return None;
+        }
         let damping = match (p.proportional_xi(), p.legs.damping_model()) {
             (Some(xi), _) => Damping::Proportional(xi),
             (None, LegDamping::Viscous(delta)) => Damping::General(LegDelta::Constant(*delta)),

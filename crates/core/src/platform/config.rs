@@ -25,6 +25,27 @@ pub struct PlatformFile {
     /// Joint stiffness and friction (frictionless, free joints without it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joints: Option<JointsFile>,
+    /// The load: gravity and a constant force (an unloaded platform without it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<LoadFile>,
+}
+
+/// `[load]`: gravity on every body and a constant force at a point of the platform.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LoadFile {
+    /// m/s², base frame (default none): acts on the payload and the legs' bodies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<[f64; 3]>,
+    /// N, base frame, constant in size and direction (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<[f64; 3]>,
+    /// m, platform frame: where `force` acts (default: the payload's centre of mass).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 3]>,
+    /// N m, base frame: must be zero (a constant torque is not a conservative load).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque: Option<[f64; 3]>,
 }
 
 /// `[geometry]`: either `base_joints` + `platform_joints`, or `[geometry.symmetric]`.
@@ -106,6 +127,10 @@ pub struct LegsFile {
     /// `[legs.actuator]`: the stiffness from the fluid columns, `k(L)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actuator: Option<ActuatorFile>,
+    /// The largest axial force each actuator can hold, N (either sign): a pose whose load
+    /// needs more is not reachable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_max: Option<PerLeg>,
 }
 
 /// `[legs.mass]`: the lower body (turning with the leg about the base joint) and the upper

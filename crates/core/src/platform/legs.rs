@@ -45,6 +45,8 @@ pub struct Legs {
     pub(crate) length_max: Option<f64>,
     /// The legs' bodies (`None`: massless legs, the paper's).
     pub(crate) mass: Option<LegMass>,
+    /// The largest axial force each actuator holds, N (`None`: no limit).
+    pub(crate) force_max: Option<[f64; 6]>,
 }
 
 impl Legs {
@@ -62,6 +64,7 @@ impl Legs {
             length_min,
             length_max,
             mass: None,
+            force_max: None,
         }
         .validated()
     }
@@ -124,6 +127,15 @@ impl Legs {
                 format!("{a} >= legs.length_max {b}"),
                 "must be < legs.length_max",
             ));
+        }
+        if let Some(f) = &self.force_max {
+            for (i, &v) in f.iter().enumerate() {
+                let field = format!("legs.force_max[{i}]");
+                finite(&field, v)?;
+                if v <= 0.0 {
+                    return Err(Error::invalid(field, v, "must be > 0 N"));
+                }
+            }
         }
         if let (Some(mass), Some(l)) = (&self.mass, self.length_min) {
             for (side, body) in [("lower", &mass.lower), ("upper", &mass.upper)] {
@@ -242,6 +254,22 @@ impl Legs {
     /// These legs with another stroke, m, validated as [`Legs::new`] does.
     pub fn with_stroke(&self, length_min: Option<f64>, length_max: Option<f64>) -> Result<Self> {
         Legs { length_min, length_max, ..self.clone() }.validated()
+    }
+
+    /// The largest axial force each actuator holds, N, either sign (`None`: no limit).
+    pub fn force_max(&self) -> Option<&[f64; 6]> {
+        self.force_max.as_ref()
+    }
+
+    /// These legs with actuator force limits, N (`> 0`; `None`: no limit). A loaded pose
+    /// whose statics need more than a leg's limit is not reachable.
+    pub fn with_force_max(&self, force_max: Option<[f64; 6]>) -> Result<Self> {
+        Legs { force_max, ..self.clone() }.validated()
+    }
+
+    /// Whether a leg force (N, either sign) is beyond leg `i`'s limit.
+    pub(crate) fn overloaded(&self, i: usize, force: f64) -> bool {
+        self.force_max.is_some_and(|f| force.abs() > f[i])
     }
 
     /// These legs with bodies (`None`: massless), validated (centres within the stroke).

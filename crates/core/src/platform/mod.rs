@@ -7,6 +7,7 @@ pub(crate) mod actuator;
 pub(crate) mod config;
 pub(crate) mod joints;
 pub(crate) mod legs;
+pub(crate) mod load;
 pub(crate) mod payload;
 
 use crate::error::{Error, Result, finite};
@@ -15,11 +16,12 @@ use crate::math::{Mat3, Vec3};
 use crate::pose::Pose;
 pub use actuator::Actuator;
 use config::{
-    ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, PayloadFile,
-    PerLeg, PlatformFile, SymmetricFile,
+    ActuatorFile, GeometryFile, HomeFile, JointFile, JointsFile, LegBodyFile, LegMassFile, LegsFile, LoadFile,
+    PayloadFile, PerLeg, PlatformFile, SymmetricFile,
 };
 pub use joints::{Joint, Joints};
 pub use legs::{LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, MIN_LEG_LENGTH};
+pub use load::Load;
 pub use payload::Payload;
 
 /// A Stewart platform: six legs `aᵢ → bᵢ`, a rigid payload, a home pose — validated as a
@@ -48,6 +50,8 @@ pub struct Platform {
     pub(crate) home: Pose,
     /// Joint stiffness and friction (free joints by default).
     pub(crate) joints: Joints,
+    /// The load it carries (`None`: unloaded, the paper's unstressed equilibrium).
+    pub(crate) load: Option<Load>,
 }
 
 /// The model's matrices at one pose in the base frame, and the legs' values there: the one
@@ -60,8 +64,12 @@ pub(crate) struct BaseModel {
     pub(crate) leg_stiffness: [f64; 6],
     /// `δᵢ` at the pose, N s/m.
     pub(crate) leg_damping: [f64; 6],
-    /// `K`: legs and joints.
+    /// `K`: legs and joints, and the load's geometric stiffness when the platform is loaded.
     pub(crate) stiffness: Mat6,
+    /// The legs' and joints' part of `K` (all of it without a load).
+    pub(crate) stiffness_elastic: Mat6,
+    /// With a non-zero load: its statics (`None` inside where the legs cannot hold it).
+    pub(crate) statics: Option<Option<crate::analysis::statics::Statics>>,
     /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`.
     pub(crate) damping_legs: Mat6,
     /// The joints' part of `D`.
@@ -105,6 +113,7 @@ impl Platform {
             legs,
             home,
             joints: Joints::default(),
+            load: None,
         };
         for i in 0..6 {
             let l = (home.transform_point(&p.platform_joints[i]) - p.base_joints[i]).norm();
@@ -155,6 +164,46 @@ impl Platform {
         &self.joints
     }
 
+    /// The load it carries (`None`: unloaded).
+    pub fn load(&self) -> Option<&Load> {
+        self.load.as_ref()
+    }
+
+    /// A load that is there and not zero: the loaded model applies (a zero load is the
+    /// unloaded model exactly).
+    pub(crate) fn active_load(&self) -> Option<&Load> {
+        self.load.as_ref().filter(|l| !l.is_zero())
+    }
+
+    /// This platform carrying another load (`None`: unloaded). The home pose is not required
+    /// to be stable under it: where the load makes the platform buckle, the analysis says so.
+    #[must_use]
+    pub fn with_load(self, load: Option<Load>) -> Self {
+        Platform { load, ..self }
+    }
+
+    /// The axial force of each leg at a pose, N, compression positive: what the actuators
+    /// carry to hold the load (`None` without a load; an error where the legs cannot hold it,
+    /// a singular pose).
+    pub fn leg_forces(&self, pose: &Pose) -> Result<Option<[f64; 6]>> {
+        pose.validate()?;
+        let Some(load) = self.load.as_ref() else { return Ok(None) };
+        let legs = self.legs_at(pose);
+        match crate::analysis::statics::statics(load, self.payload_mass_com(), pose, &legs, self.legs.mass.as_ref()) {
+            Some(s) => Ok(Some(s.leg_forces)),
+            None => Err(Error::invalid(
+                "pose",
+                format!("{:?}", pose.to_array_deg()),
+                "the legs cannot hold the load here: their wrenches do not span six dimensions (a singular pose)",
+            )),
+        }
+    }
+
+    /// The payload's mass and centre of mass (platform frame), for the statics.
+    pub(crate) fn payload_mass_com(&self) -> (f64, Vec3) {
+        (self.payload.mass(), self.payload.com())
+    }
+
     /// This platform with other joints (checked at home again: stiff joints never make it
     /// singular, but the check is the same for every change).
     pub fn with_joints(self, joints: Joints) -> Result<Self> {
@@ -166,7 +215,19 @@ impl Platform {
     /// `ξ` when the damping is proportional to the stiffness at every pose, `D = ξK`: the
     /// legs' `δᵢ = ξkᵢ` ([`Legs::proportional_xi`]) and every joint's `c_θ = ξk_θ` (free
     /// joints qualify). The closed forms and the fast kernel need it.
+    ///
+    /// A non-zero load breaks it: its geometric stiffness adds to `K` and not to `D`
+    /// ([`Platform::elastic_xi`] is the legs' and joints' ratio then).
     pub fn proportional_xi(&self) -> Option<f64> {
+        if self.active_load().is_some() {
+            return None;
+        }
+        self.elastic_xi()
+    }
+
+    /// `ξ` when every damper is in proportion to its spring (`δᵢ = ξkᵢ`, `c_θ = ξk_θ`),
+    /// whatever the load: `D = ξ K_elastic`, the legs' and joints' part of `K`.
+    pub fn elastic_xi(&self) -> Option<f64> {
         let xi = self.legs.proportional_xi()?;
         let same = |k: f64, c: f64| (c - xi * k).abs() <= 1e-12 * c.abs().max((xi * k).abs());
         let joints_too = [&self.joints.base, &self.joints.platform]
@@ -224,11 +285,21 @@ impl Platform {
             inertia += mass.inertia_base(&legs);
         }
         let sym = |m: Mat6| (m + m.transpose()) * 0.5;
+        let stiffness_elastic = sym(stiffness);
+        let statics = self.active_load().map(|load| {
+            crate::analysis::statics::statics(load, self.payload_mass_com(), pose, &legs, self.legs.mass.as_ref())
+        });
+        let stiffness = match &statics {
+            Some(Some(s)) => stiffness_elastic + s.geometric_stiffness,
+            _ => stiffness_elastic,
+        };
         Ok(BaseModel {
             legs,
             leg_stiffness,
             leg_damping,
-            stiffness: sym(stiffness),
+            stiffness,
+            stiffness_elastic,
+            statics,
             damping_legs,
             damping_joints: sym(damping_joints),
             inertia,
@@ -254,24 +325,27 @@ impl Platform {
 
     /// This platform with another home pose, validated as [`Platform::new`] does.
     pub fn with_home(self, home: Pose) -> Result<Self> {
-        let joints = self.joints;
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)?
-            .with_joints(joints)
+        let (joints, load) = (self.joints, self.load);
+        Ok(Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, self.legs, home)?
+            .with_joints(joints)?
+            .with_load(load))
     }
 
     /// This platform with other legs, validated as [`Platform::new`] does (the home pose
     /// must be inside the new stroke).
     pub fn with_legs(self, legs: Legs) -> Result<Self> {
-        let joints = self.joints;
-        Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)?
-            .with_joints(joints)
+        let (joints, load) = (self.joints, self.load);
+        Ok(Platform::new(self.name, self.base_joints, self.platform_joints, self.payload, legs, self.home)?
+            .with_joints(joints)?
+            .with_load(load))
     }
 
     /// This platform carrying another payload, validated as [`Platform::new`] does.
     pub fn with_payload(self, payload: Payload) -> Result<Self> {
-        let joints = self.joints;
-        Platform::new(self.name, self.base_joints, self.platform_joints, payload, self.legs, self.home)?
-            .with_joints(joints)
+        let (joints, load) = (self.joints, self.load);
+        Ok(Platform::new(self.name, self.base_joints, self.platform_joints, payload, self.legs, self.home)?
+            .with_joints(joints)?
+            .with_load(load))
     }
 
     /// This platform under another name.
@@ -316,7 +390,7 @@ impl Platform {
             }
         }
         let m = self.base_model(&self.home)?;
-        let mu2 = crate::analysis::modes::harmonic_modes(&m.stiffness, &m.inertia)?.mu_squared;
+        let mu2 = crate::analysis::modes::harmonic_modes(&m.stiffness_elastic, &m.inertia)?.mu_squared;
         if crate::analysis::is_singular(mu2[0], mu2[5]) {
             let ratio = if mu2[0] > 0.0 { format!("{:.3e}", (mu2[5] / mu2[0]).sqrt()) } else { "inf".to_owned() };
             return Err(Error::invalid(
@@ -359,9 +433,11 @@ impl Platform {
                 length_max: Some(0.85),
                 mass: None,
                 actuator: None,
+                force_max: None,
             },
             home: Some(HomeFile { position: [0.0, 0.0, 0.6], rpy_deg: [0.0, 0.0, 0.0] }),
             joints: None,
+            load: None,
         }
     }
 
@@ -434,8 +510,18 @@ impl Platform {
                 Joints::new(kind("joints.base", &j.base)?, kind("joints.platform", &j.platform)?)
             }
         };
+        let load = match &f.load {
+            None => None,
+            Some(l) => {
+                load::check_torque(l.torque)?;
+                let v = |x: Option<[f64; 3]>| x.map_or_else(Vec3::zeros, Vec3::from);
+                Some(Load::new(v(l.gravity), v(l.force), l.point.map(Vec3::from))?)
+            }
+        };
         let home = home(f.home)?;
-        Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)?.with_joints(joints)
+        Ok(Platform::new(f.name.unwrap_or_else(|| "unnamed".into()), a, b, payload, legs, home)?
+            .with_joints(joints)?
+            .with_load(load))
     }
 
     /// Parse a TOML platform file (errors carry the line and column).
@@ -498,6 +584,10 @@ impl Platform {
                     })
                 };
                 JointsFile { base: kind(&self.joints.base), platform: kind(&self.joints.platform) }
+            }),
+            load: self.load.map(|l| {
+                let a = |v: Vec3| [v.x, v.y, v.z];
+                LoadFile { gravity: Some(a(l.gravity())), force: Some(a(l.force())), point: l.point().map(a), torque: None }
             }),
         }
     }
@@ -596,6 +686,9 @@ fn legs_from_file(f: &LegsFile) -> Result<Legs> {
     if let Some(xi) = xi {
         legs = legs.with_xi(xi)?;
     }
+    if let Some(fm) = &f.force_max {
+        legs = legs.with_force_max(Some(per_leg("legs.force_max", fm)?))?;
+    }
     if let Some(m) = &f.mass {
         let body = |side: &str, b: &LegBodyFile| {
             let field = format!("legs.mass.{side}");
@@ -628,6 +721,7 @@ fn legs_to_file(legs: &Legs) -> LegsFile {
             dead_volumes: a.dead_volumes(),
             series_stiffness: a.series_stiffness(),
         }),
+        force_max: legs.force_max().map(each),
     }
 }
 

@@ -17,8 +17,11 @@ pub struct Row {
     pub coordinates_deg: [f64; 6],
     /// Leg lengths, m (known even when unreachable: they say why).
     pub leg_lengths: [f64; 6],
-    /// Every leg inside its stroke.
+    /// Every leg inside its stroke, and with a load within its actuator's force limit.
     pub reachable: bool,
+    /// Inside the stroke, but a leg's force is beyond its `legs.force_max` (so not
+    /// reachable).
+    pub overloaded: bool,
     /// The analysis, `None` when unreachable.
     pub values: Option<RowValues>,
 }
@@ -29,13 +32,14 @@ pub struct Row {
 pub struct RowValues {
     /// `μ_max/μ_min` above [`crate::SINGULAR_CONDITION`].
     pub singular: bool,
-    /// Lowest undamped frequency, Hz.
-    pub f_min_hz: f64,
-    /// Highest undamped frequency, Hz.
-    pub f_max_hz: f64,
-    /// Least modal damping ratio.
-    pub zeta_min: f64,
-    /// `−max Re λ`, 1/s.
+    /// Lowest undamped frequency, Hz (`None` where a load makes the pose unstable).
+    pub f_min_hz: Option<f64>,
+    /// Highest undamped frequency, Hz (`None` where unstable).
+    pub f_max_hz: Option<f64>,
+    /// Least modal damping ratio (`None` where unstable).
+    pub zeta_min: Option<f64>,
+    /// `−max Re λ`, 1/s: negative where a load makes the pose unstable (the divergence
+    /// rate).
     pub decay_min_per_s: f64,
     /// Least eigenvalue of `ξ²K − 4N` in the frame (proportional case).
     pub min_eig: Option<f64>,
@@ -54,6 +58,11 @@ pub struct RowValues {
     /// The least common factor on the legs' damping that over-damps the pose (the `design`
     /// group), when asked for; `None` too where no factor does (singular pose).
     pub damping_scale_req: Option<f64>,
+    /// With a load: `K ≻ 0` (`None` without a load).
+    pub stable: Option<bool>,
+    /// With a load: each leg's axial force, N, compression positive (`None` without a load,
+    /// or where the legs cannot hold it).
+    pub leg_forces: Option<Box<[f64; 6]>>,
 }
 
 /// The per-mode columns.
@@ -76,6 +85,7 @@ impl Row {
             Read::Coordinate(i) => Value::Float64(Some(self.coordinates_deg[i])),
             Read::Leg(i) => Value::Float64(Some(self.leg_lengths[i])),
             Read::Reachable => Value::Boolean(Some(self.reachable)),
+            Read::Overloaded => Value::Boolean(Some(self.overloaded)),
             Read::Float64(get) => Value::Float64(get(self)),
             Read::Boolean(get) => Value::Boolean(get(self)),
         }
@@ -129,6 +139,8 @@ pub enum Read {
     Leg(usize),
     /// [`Row::reachable`] (Boolean).
     Reachable,
+    /// [`Row::overloaded`] (Boolean).
+    Overloaded,
     /// An analysis float.
     Float64(fn(&Row) -> Option<f64>),
     /// An analysis boolean.
@@ -149,6 +161,9 @@ pub enum Group {
     Modes,
     /// Damping design (`design`): the factor on the legs' damping that over-damps the pose.
     Design,
+    /// The load (`load`): static stability, leg forces, overloaded poses; written by default
+    /// for a platform with a `[load]`.
+    Load,
 }
 
 impl Group {
@@ -160,6 +175,7 @@ impl Group {
             Group::Legs => "legs",
             Group::Modes => "modes",
             Group::Design => "design",
+            Group::Load => "load",
         }
     }
 }
@@ -194,6 +210,9 @@ fn pitch<const I: usize>(r: &Row) -> Option<f64> {
 fn leg_stiffness<const I: usize>(r: &Row) -> Option<f64> {
     Some(r.analysis()?.leg_stiffness.as_ref()?[I])
 }
+fn leg_force<const I: usize>(r: &Row) -> Option<f64> {
+    Some(r.analysis()?.leg_forces.as_ref()?[I])
+}
 
 const fn def(
     name: &'static str,
@@ -206,12 +225,12 @@ const fn def(
     ColumnDef { name, unit, group, nullable, meaning, read }
 }
 
-use Group::{Default as D, Design as De, Legs as L, Modes as Mo, Pose as P};
+use Group::{Default as D, Design as De, Legs as L, Load as Lo, Modes as Mo, Pose as P};
 use Read::{Boolean as B, Float64 as F};
 
 /// Every column, in canonical order: pose, default analysis, legs (lengths, stiffnesses),
 /// frequencies, damping ratios, pitches, design. A selection is always written in this order.
-pub const COLUMNS: [ColumnDef; 48] = [
+pub const COLUMNS: [ColumnDef; 56] = [
     def("pose_id", "–", P, false, "index in the grid (C order, yaw fastest)", Read::PoseId),
     def("x_m", "m", P, false, "position of the platform frame's origin, x", Read::Coordinate(0)),
     def("y_m", "m", P, false, "position of the platform frame's origin, y", Read::Coordinate(1)),
@@ -235,15 +254,22 @@ pub const COLUMNS: [ColumnDef; 48] = [
         "`μ_max/μ_min > 10⁶`: the leg wrenches, weighted by stiffness and mass, are (nearly) rank-deficient — a soft pose",
         B(|r| Some(r.analysis()?.singular)),
     ),
-    def("f_min_hz", "Hz", D, true, "lowest undamped natural frequency `μ_min/2π`", F(|r| Some(r.analysis()?.f_min_hz))),
-    def("f_max_hz", "Hz", D, true, "highest undamped natural frequency", F(|r| Some(r.analysis()?.f_max_hz))),
-    def("zeta_min", "–", D, true, "least modal damping ratio", F(|r| Some(r.analysis()?.zeta_min))),
+    def(
+        "f_min_hz",
+        "Hz",
+        D,
+        true,
+        "lowest undamped natural frequency `μ_min/2π` (null where a load makes the pose unstable)",
+        F(|r| r.analysis()?.f_min_hz),
+    ),
+    def("f_max_hz", "Hz", D, true, "highest undamped natural frequency", F(|r| r.analysis()?.f_max_hz)),
+    def("zeta_min", "–", D, true, "least modal damping ratio", F(|r| r.analysis()?.zeta_min)),
     def(
         "decay_min_per_s",
         "1/s",
         D,
         true,
-        "slowest decay rate `−max Re λ`: how fast the last vibration dies",
+        "slowest decay rate `−max Re λ`: how fast the last vibration dies (negative where a load makes the pose unstable: the divergence rate)",
         F(|r| Some(r.analysis()?.decay_min_per_s)),
     ),
     def(
@@ -259,7 +285,7 @@ pub const COLUMNS: [ColumnDef; 48] = [
         "–",
         D,
         true,
-        "`ξ²μ_min² − 4`, frame-invariant; `> 0` ⇔ over-damped (null for non-proportional damping)",
+        "`ξ²μ_min² − 4`, frame-invariant; `> 0` ⇔ over-damped (null for non-proportional damping; with a load `4(ξ²/ξ_req² − 1)`)",
         F(|r| r.analysis()?.margin),
     ),
     def("overdamped", "–", D, true, "no mode oscillates", B(|r| Some(r.analysis()?.overdamped))),
@@ -268,7 +294,7 @@ pub const COLUMNS: [ColumnDef; 48] = [
         "s",
         D,
         true,
-        "`2/μ_min`: the least `ξ = δ/k` that over-damps this pose (null at a singular pose)",
+        "`2/μ_min`: the least `ξ = δ/k` that over-damps this pose (null at a singular pose; with a load, the least `ξ` of dampers `ξk` on every spring that over-damps the loaded pose, null where unstable)",
         F(|r| r.analysis()?.xi_req_s),
     ),
     def("l1_m", "m", L, false, "length of leg 1 (known even when unreachable)", Read::Leg(0)),
@@ -316,6 +342,35 @@ pub const COLUMNS: [ColumnDef; 48] = [
         "the least factor on every leg's damping (joints unchanged) that over-damps this pose, by Duffin's condition; `ξ_req/ξ` for proportional damping (null at a singular pose)",
         F(|r| r.analysis()?.damping_scale_req),
     ),
+    def(
+        "stable",
+        "–",
+        Lo,
+        true,
+        "`K ≻ 0` under the load: statically stable (false where it buckles or the legs cannot hold the load; null without a `[load]`)",
+        B(|r| r.analysis()?.stable),
+    ),
+    def(
+        "leg_force1_n",
+        "N",
+        Lo,
+        true,
+        "axial force of leg 1 holding the load, compression positive (null where the legs cannot hold it)",
+        F(leg_force::<0>),
+    ),
+    def("leg_force2_n", "N", Lo, true, "axial force of leg 2, compression positive", F(leg_force::<1>)),
+    def("leg_force3_n", "N", Lo, true, "axial force of leg 3, compression positive", F(leg_force::<2>)),
+    def("leg_force4_n", "N", Lo, true, "axial force of leg 4, compression positive", F(leg_force::<3>)),
+    def("leg_force5_n", "N", Lo, true, "axial force of leg 5, compression positive", F(leg_force::<4>)),
+    def("leg_force6_n", "N", Lo, true, "axial force of leg 6, compression positive", F(leg_force::<5>)),
+    def(
+        "overloaded",
+        "–",
+        Lo,
+        false,
+        "inside the stroke, but a leg needs more than its `legs.force_max` (then not reachable)",
+        Read::Overloaded,
+    ),
 ];
 
 /// A column of a map: an index into [`COLUMNS`] (only valid ones exist).
@@ -356,6 +411,10 @@ impl Column {
     pub const XI_REQ: Column = Column(16);
     /// `damping_scale_req`.
     pub const DAMPING_SCALE_REQ: Column = Column(47);
+    /// `stable`.
+    pub const STABLE: Column = Column(48);
+    /// `overloaded`.
+    pub const OVERLOADED: Column = Column(55);
 
     /// The grid coordinate column `i` (`x_m, y_m, z_m, roll_deg, pitch_deg, yaw_deg`, `i < 6`).
     pub fn coordinate(i: usize) -> Option<Column> {
@@ -406,7 +465,7 @@ impl Column {
         match self.def().read {
             Read::PoseId => ColumnType::UInt64,
             Read::Coordinate(_) | Read::Leg(_) | Read::Float64(_) => ColumnType::Float64,
-            Read::Reachable | Read::Boolean(_) => ColumnType::Boolean,
+            Read::Reachable | Read::Overloaded | Read::Boolean(_) => ColumnType::Boolean,
         }
     }
 
@@ -425,6 +484,11 @@ impl Column {
         (23..29).contains(&self.0)
     }
 
+    /// A leg's force, `leg_force1_n … leg_force6_n` (the `load` group).
+    pub fn is_leg_force(self) -> bool {
+        (49..55).contains(&self.0)
+    }
+
     /// A grid coordinate (`x_m … yaw_deg`): values the grid repeats, not computed.
     pub fn is_coordinate(self) -> bool {
         matches!(self.def().read, Read::Coordinate(_))
@@ -439,6 +503,23 @@ pub fn parse_columns(spec: &str) -> Result<Vec<Column>> {
     Ok(Column::every().filter(|c| DEFAULT_COLUMNS.contains(c) || selected.contains(c)).collect())
 }
 
+/// The columns a map of `platform` holds by default: [`DEFAULT_COLUMNS`], and the `load`
+/// group when the platform has a `[load]`.
+pub fn default_columns(platform: &crate::Platform) -> Vec<Column> {
+    with_platform_defaults(&DEFAULT_COLUMNS, platform)
+}
+
+/// `columns` (a selection) with the default columns of `platform` ([`default_columns`]) added:
+/// in canonical order without repeats.
+pub fn with_platform_defaults(columns: &[Column], platform: &crate::Platform) -> Vec<Column> {
+    let loaded = platform.load().is_some();
+    Column::every()
+        .filter(|c| {
+            DEFAULT_COLUMNS.contains(c) || columns.contains(c) || (loaded && c.group_of() == Group::Load)
+        })
+        .collect()
+}
+
 /// The columns a selection names (the syntax of [`parse_columns`]), without the default
 /// columns it does not name: in canonical order without repeats.
 pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
@@ -449,6 +530,7 @@ pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
             "legs" => Some(Group::Legs),
             "modes" => Some(Group::Modes),
             "design" => Some(Group::Design),
+            "load" => Some(Group::Load),
             _ => None,
         };
         if item == "all" {
@@ -461,7 +543,7 @@ pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
             return Err(Error::invalid(
                 "columns",
                 format!("{item:?}"),
-                "unknown column; give default, legs, modes, design, all, or column names such as l1_m, k1_n_per_m, f3_hz, zeta2, h6_m, damping_scale_req",
+                "unknown column; give default, legs, modes, design, load, all, or column names such as l1_m, k1_n_per_m, f3_hz, zeta2, h6_m, damping_scale_req, leg_force1_n",
             ));
         }
     }
@@ -496,6 +578,7 @@ mod tests {
                 "Hz" => "_hz",
                 "1/s" => "_per_s",
                 "N/m" => "_n_per_m",
+                "N" => "_n",
                 "s" => "_s",
                 _ => "",
             };
@@ -526,7 +609,10 @@ mod tests {
     #[test]
     fn exactly_the_row_fields_are_never_null() {
         for c in Column::every() {
-            let field = matches!(c.read(), Read::PoseId | Read::Coordinate(_) | Read::Leg(_) | Read::Reachable);
+            let field = matches!(
+                c.read(),
+                Read::PoseId | Read::Coordinate(_) | Read::Leg(_) | Read::Reachable | Read::Overloaded
+            );
             assert_eq!(c.nullable(), !field, "{}", c.name());
         }
     }
@@ -545,7 +631,11 @@ mod tests {
             (Column::OVERDAMPED, "overdamped"),
             (Column::XI_REQ, "xi_req_s"),
             (Column::DAMPING_SCALE_REQ, "damping_scale_req"),
+            (Column::STABLE, "stable"),
+            (Column::OVERLOADED, "overloaded"),
         ];
+        let f: Vec<&str> = Column::every().filter(|c| c.is_leg_force()).map(Column::name).collect();
+        assert_eq!(f, ["leg_force1_n", "leg_force2_n", "leg_force3_n", "leg_force4_n", "leg_force5_n", "leg_force6_n"]);
         for (c, n) in pairs {
             assert_eq!(c.name(), n);
         }

@@ -146,12 +146,16 @@ impl Evaluator {
             coordinates_deg: coordinates,
             leg_lengths: lengths[0],
             reachable: reachable[0],
+            overloaded: false,
             values: None,
         };
         if !row.reachable {
             return Ok(row);
         }
         let analysis = self.platform.analyze(pose, self.frame)?;
+        if analysis.overloaded {
+            return Ok(Row { reachable: false, overloaded: true, ..row });
+        }
         let mut values = row_values(&analysis);
         if self.leg_stiffness {
             values.leg_stiffness = Some(Box::new(analysis.leg_stiffness));
@@ -268,26 +272,39 @@ impl Evaluator {
 }
 
 fn placeholder_row() -> Row {
-    Row { pose_id: 0, coordinates_deg: [0.0; 6], leg_lengths: [0.0; 6], reachable: false, values: None }
+    Row {
+        pose_id: 0,
+        coordinates_deg: [0.0; 6],
+        leg_lengths: [0.0; 6],
+        reachable: false,
+        overloaded: false,
+        values: None,
+    }
 }
 
 /// The analysis columns of an [`Analysis`] (all of them, modes included).
 pub(crate) fn row_values(a: &Analysis) -> RowValues {
     let pitches_m = a.modes.pitches();
     let f = a.modes.frequencies_hz();
+    // an unstable pose (a load makes K indefinite) has no frequencies or damping ratios
+    let stable = a.stable != Some(false);
     RowValues {
         singular: a.singular,
-        f_min_hz: f[0],
-        f_max_hz: f[5],
-        zeta_min: a.damped.zeta_min(),
+        f_min_hz: stable.then_some(f[0]),
+        f_max_hz: stable.then_some(f[5]),
+        zeta_min: stable.then(|| a.damped.zeta_min()),
         decay_min_per_s: a.damped.decay_min_per_s,
         min_eig: a.overdamping.min_eig,
         margin: a.overdamping.margin,
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_req_s,
-        modes: Some(Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })),
+        modes: stable.then(|| {
+            Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })
+        }),
         leg_stiffness: None,
         damping_scale_req: None,
+        stable: a.stable,
+        leg_forces: a.leg_forces.map(Box::new),
     }
 }
 

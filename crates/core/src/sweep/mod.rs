@@ -10,7 +10,7 @@ pub(crate) mod summary;
 
 pub use columns::{
     COLUMNS, Column, ColumnDef, ColumnType, DEFAULT_COLUMNS, Group, ModeValues, Read, Row, RowValues, Value,
-    markdown_table, parse_columns, select_columns,
+    default_columns, markdown_table, parse_columns, select_columns, with_platform_defaults,
 };
 pub use evaluator::{Evaluator, PIECE_POSES, WINDOW_POSES, pieces};
 pub use grid::{Axis, Grid, Shard};

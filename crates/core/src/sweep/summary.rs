@@ -49,6 +49,18 @@ pub struct Summary {
     /// The largest `damping_scale_req` over reachable non-singular poses, when the map has
     /// the `design` column.
     pub max_damping_scale: Option<Extreme>,
+    /// Whether the map is of a loaded platform (its rows carry `stable` and `overloaded`).
+    pub loaded: bool,
+    /// Reachable rows that the load makes statically unstable (`stable` false).
+    pub unstable: u64,
+    /// The first unstable reachable pose.
+    pub first_unstable: Option<(u64, [f64; 6])>,
+    /// Rows inside the stroke whose load needs more than a leg's `legs.force_max` (not
+    /// reachable).
+    pub overloaded: u64,
+    /// The reachable pose of the largest leg force in magnitude: its `value` is that force,
+    /// N, signed (compression positive), when the map has the `load` columns.
+    pub max_leg_force: Option<Extreme>,
 }
 
 /// The platform's legs as a summary states its damping advice: `δ = ξ_req·k` needs constant
@@ -96,13 +108,21 @@ pub struct Verdict {
     pub margin: Option<f64>,
     /// `2/μ_min`, s (`None` when singular).
     pub xi_req_s: Option<f64>,
+    /// With a load: statically stable (`None` without a load).
+    pub stable: Option<bool>,
 }
 
 impl Verdict {
     /// A reachable pose's verdict, e.g. from a map's `singular`, `overdamped`, `margin` and
     /// `xi_req_s` columns.
     pub fn new(singular: bool, overdamped: bool, margin: Option<f64>, xi_req_s: Option<f64>) -> Self {
-        Verdict { singular, overdamped, margin, xi_req_s }
+        Verdict { singular, overdamped, margin, xi_req_s, stable: None }
+    }
+
+    /// This verdict with a loaded platform's `stable` cell.
+    #[must_use]
+    pub fn with_stable(self, stable: Option<bool>) -> Self {
+        Verdict { stable, ..self }
     }
 }
 
@@ -143,6 +163,11 @@ impl Summary {
         {
             self.add_damping_scale(row.pose_id, row.coordinates_deg, x);
         }
+        let stable = boolean(row.value(Column::STABLE));
+        if stable.is_some() || row.overloaded {
+            let forces = row.values.as_ref().and_then(|v| v.leg_forces.as_deref().copied());
+            self.add_load(row.pose_id, row.coordinates_deg, row.reachable, row.overloaded, forces);
+        }
         self.add_cells(
             row.pose_id,
             row.coordinates_deg,
@@ -151,7 +176,29 @@ impl Summary {
             boolean(row.value(Column::OVERDAMPED)),
             float(row.value(Column::MARGIN)),
             float(row.value(Column::XI_REQ)),
+            stable,
         );
+    }
+
+    /// Account for the `load` cells of one pose of a loaded platform's map (`overloaded`,
+    /// and the six leg forces when the map has them): before or after [`Summary::add_cells`]
+    /// of the same pose, in pose-id order.
+    pub fn add_load(
+        &mut self,
+        pose_id: u64,
+        coordinates: [f64; 6],
+        reachable: bool,
+        overloaded: bool,
+        leg_forces: Option<[f64; 6]>,
+    ) {
+        self.loaded = true;
+        if overloaded {
+            self.overloaded += 1;
+        }
+        if reachable && let Some(f) = leg_forces {
+            let big = f.iter().copied().fold(0.0_f64, |a, b| if b.abs() > a.abs() { b } else { a });
+            keep(&mut self.max_leg_force, big, pose_id, coordinates, |a, b| a.abs() > b.abs());
+        }
     }
 
     /// Account for one pose given by the cells of its row in [`Summary::columns`] (a null
@@ -166,12 +213,14 @@ impl Summary {
         overdamped: Option<bool>,
         margin: Option<f64>,
         xi_req_s: Option<f64>,
+        stable: Option<bool>,
     ) {
         let verdict = reachable.then_some(Verdict {
             singular: singular == Some(true),
             overdamped: overdamped == Some(true),
             margin,
             xi_req_s,
+            stable,
         });
         self.add_verdict(pose_id, coordinates, verdict);
     }
@@ -184,7 +233,15 @@ impl Summary {
         if v.overdamped {
             self.overdamped += 1;
         }
-        if v.singular || v.xi_req_s.is_none() {
+        if v.stable.is_some() {
+            self.loaded = true;
+        }
+        if v.stable == Some(false) && !v.singular {
+            self.unstable += 1;
+            if self.first_unstable.is_none() {
+                self.first_unstable = Some((pose_id, coordinates));
+            }
+        } else if v.singular || v.xi_req_s.is_none() {
             self.singular += 1;
             if self.first_singular.is_none() {
                 self.first_singular = Some((pose_id, coordinates));
@@ -219,6 +276,13 @@ impl Summary {
         self.overdamped += later.overdamped;
         self.singular += later.singular;
         self.first_singular = self.first_singular.or(later.first_singular);
+        self.loaded |= later.loaded;
+        self.unstable += later.unstable;
+        self.first_unstable = self.first_unstable.or(later.first_unstable);
+        self.overloaded += later.overloaded;
+        if let Some(f) = later.max_leg_force {
+            keep(&mut self.max_leg_force, f.value, f.pose_id, f.coordinates_deg, |a, b| a.abs() > b.abs());
+        }
         if let Some(m) = later.min_margin {
             keep(&mut self.min_margin, m.value, m.pose_id, m.coordinates_deg, |a, b| a < b);
         }
@@ -264,6 +328,32 @@ impl Summary {
             self.overdamped,
             pct(self.overdamped, self.reachable),
         );
+        if self.loaded {
+            let _ = writeln!(
+                s,
+                "not reachable: {} out of stroke, {} overloaded (a leg beyond legs.force_max)",
+                self.poses - self.reachable - self.overloaded,
+                self.overloaded
+            );
+        }
+        if let Some((id, c)) = self.first_unstable {
+            let _ = writeln!(
+                s,
+                "{} reachable poses are unstable under the load (first: pose {id}: {}): K is not positive definite, the platform buckles",
+                self.unstable,
+                fmt_pose(&c)
+            );
+        }
+        if let Some(f) = self.max_leg_force {
+            let kind = if f.value >= 0.0 { "compression" } else { "tension" };
+            let _ = writeln!(
+                s,
+                "largest leg force {:.6e} N ({kind}) at pose {}: {}",
+                f.value.abs(),
+                f.pose_id,
+                fmt_pose(&f.coordinates_deg)
+            );
+        }
         if let Some(m) = self.min_margin {
             let verdict = verdict(m.value);
             let _ = writeln!(
@@ -351,7 +441,7 @@ impl Summary {
         if let Some(m) = self.min_margin {
             min_margin["verdict"] = json!(verdict(m.value));
         }
-        json!({
+        let mut out = json!({
             "poses": self.poses,
             "reachable": self.reachable,
             "overdamped": self.overdamped,
@@ -371,7 +461,15 @@ impl Summary {
                 Some(DesignedDamping::Xi(x)) => json!(x),
                 _ => Json::Null,
             },
-        })
+        });
+        if self.loaded {
+            out["unstable"] = json!(self.unstable);
+            out["first_unstable"] = self.first_unstable.map_or(Json::Null, |(id, c)| pose(id, &c));
+            out["overloaded"] = json!(self.overloaded);
+            out["out_of_stroke"] = json!(self.poses - self.reachable - self.overloaded);
+            out["max_leg_force_n"] = extreme(self.max_leg_force);
+        }
+        out
     }
 }
 
@@ -402,7 +500,7 @@ mod tests {
     type Pose = Option<(bool, bool, Option<f64>, Option<f64>)>;
 
     fn add(s: &mut Summary, id: u64, p: Pose) {
-        let v = p.map(|(singular, overdamped, margin, xi_req_s)| Verdict { singular, overdamped, margin, xi_req_s });
+        let v = p.map(|(singular, overdamped, margin, xi_req_s)| Verdict::new(singular, overdamped, margin, xi_req_s));
         s.add_verdict(id, [id as f64, 0.0, 0.6, 0.0, 0.0, 0.0], v);
     }
 
