@@ -35,7 +35,7 @@ fn main() -> Result<(), stewart_vib::Error> {
     let mut acc = 0.0;
     let mut add = |row: &stewart_vib::Row| {
         if let Some(v) = &row.values {
-            acc += v.f_min_hz + v.min_eig.unwrap_or(0.0);
+            acc += v.f_min_hz.unwrap_or(0.0) + v.min_eig.unwrap_or(0.0);
         }
     };
     let t = Instant::now();

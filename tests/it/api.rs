@@ -27,7 +27,7 @@ fn a_new_payload_reaches_the_analysis_and_the_evaluator() {
     let ev = Evaluator::new(q.clone(), FrameChoice::Com, &DEFAULT_COLUMNS);
     assert!(ev.is_fast());
     let row = ev.evaluate(0, &pose).unwrap();
-    let fast = row.values.as_ref().unwrap().f_min_hz;
+    let fast = row.values.as_ref().unwrap().f_min_hz.unwrap();
     assert!((full - fast).abs() <= 1e-10 * full, "analysis {full} Hz, evaluator {fast} Hz");
     let before = p.analyze(&pose, FrameChoice::Com).unwrap().modes.frequencies_hz()[0];
     assert!((before - full).abs() > 1e-3, "the inertia change must move f_min ({before} vs {full})");

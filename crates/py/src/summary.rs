@@ -101,6 +101,7 @@ impl PySummary {
                 Some(overdamped[i]),
                 some(margin[i]),
                 some(xi_req[i]),
+                None,
             );
         }
         Ok(PySummary { summary, basis: DampingBasis::of(&platform.get().inner) })

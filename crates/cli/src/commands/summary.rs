@@ -58,14 +58,24 @@ pub(crate) fn summarise(maps: &Maps) -> Result<Summary> {
 fn summarise_file(file: &MapFile) -> Result<Summary> {
     let mut s = Summary::default();
     let axes: Vec<Column> = (0..6).filter_map(Column::coordinate).collect();
-    let design = file.columns().contains(&Column::DAMPING_SCALE_REQ);
+    let has = |c: Column| file.columns().contains(&c);
+    let design = has(Column::DAMPING_SCALE_REQ);
+    // a loaded platform's map: `stable`, `overloaded` and the leg forces, where written
+    let (stable, overloaded) = (has(Column::STABLE), has(Column::OVERLOADED));
+    let forces: Vec<Column> = Column::all().into_iter().filter(|c| c.is_leg_force()).collect();
+    let forces = if forces.iter().all(|&c| has(c)) { forces } else { Vec::new() };
     let mut wanted = Summary::columns();
     if design {
         wanted.push(Column::DAMPING_SCALE_REQ);
     }
+    wanted.extend([Column::STABLE, Column::OVERLOADED].into_iter().filter(|&c| has(c)));
+    wanted.extend(&forces);
     for batch in file.batches(&wanted)? {
         let b = batch?;
         let scale = if design { Some(b.float64(Column::DAMPING_SCALE_REQ)?) } else { None };
+        let stable_cells = if stable { Some(b.boolean(Column::STABLE)?) } else { None };
+        let overloaded_cells = if overloaded { Some(b.boolean(Column::OVERLOADED)?) } else { None };
+        let force_cells = forces.iter().map(|&f| b.float64(f)).collect::<Result<Vec<_>>>()?;
         let c = axes.iter().map(|&a| b.float64(a)).collect::<Result<Vec<_>>>()?;
         let reachable = b.boolean(Column::REACHABLE)?;
         let singular = b.boolean(Column::SINGULAR)?;
@@ -80,14 +90,23 @@ fn summarise_file(file: &MapFile) -> Result<Summary> {
             {
                 s.add_damping_scale(id, std::array::from_fn(|i| c[i].value(k)), x.value(k));
             }
+            let coordinates = std::array::from_fn(|i| c[i].value(k));
+            let is_stable = stable_cells.and_then(|a| flag(a, k));
+            if stable || overloaded {
+                let leg_forces = (force_cells.len() == 6 && force_cells.iter().all(|f| f.is_valid(k)))
+                    .then(|| std::array::from_fn(|i| force_cells[i].value(k)));
+                let over = overloaded_cells.and_then(|a| flag(a, k)) == Some(true);
+                s.add_load(id, coordinates, flag(reachable, k) == Some(true), over, leg_forces);
+            }
             s.add_cells(
                 id,
-                std::array::from_fn(|i| c[i].value(k)),
+                coordinates,
                 flag(reachable, k) == Some(true),
                 flag(singular, k),
                 flag(overdamped, k),
                 margin.is_valid(k).then(|| margin.value(k)),
                 xi_req.is_valid(k).then(|| xi_req.value(k)),
+                is_stable,
             );
         }
     }

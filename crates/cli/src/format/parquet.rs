@@ -94,6 +94,7 @@ fn column_values(c: Column, rows: &[Row]) -> Values {
         Read::Coordinate(i) => Values::Float(rows.iter().map(|r| r.coordinates_deg[i]).collect(), None),
         Read::Leg(i) => Values::Float(rows.iter().map(|r| r.leg_lengths[i]).collect(), None),
         Read::Reachable => Values::Bool(rows.iter().map(|r| r.reachable).collect(), None),
+        Read::Overloaded => Values::Bool(rows.iter().map(|r| r.overloaded).collect(), None),
         Read::Float64(get) => {
             let (v, levels) = optional(rows, get);
             Values::Float(v, levels)
@@ -514,6 +515,7 @@ pub(crate) fn column_array(c: Column, rows: &[Row]) -> arrow_array::ArrayRef {
         Read::Coordinate(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.coordinates_deg[i]))),
         Read::Leg(i) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.leg_lengths[i]))),
         Read::Reachable => Arc::new(BooleanArray::from(rows.iter().map(|r| r.reachable).collect::<Vec<_>>())),
+        Read::Overloaded => Arc::new(BooleanArray::from(rows.iter().map(|r| r.overloaded).collect::<Vec<_>>())),
         Read::Float64(get) => Arc::new(rows.iter().map(get).collect::<Float64Array>()),
         Read::Boolean(get) => Arc::new(rows.iter().map(get).collect::<BooleanArray>()),
     }
