@@ -41,6 +41,7 @@ fn column_lists_are_the_column_table() {
             ("legs columns", &[Group::Legs]),
             ("modes columns", &[Group::Modes]),
             ("design columns", &[Group::Design]),
+            ("load columns", &[Group::Load]),
         ],
     );
 }

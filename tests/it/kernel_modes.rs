@@ -125,7 +125,8 @@ fn mode_columns_equal_the_full_analysis_on_the_examples() {
     names.sort();
     assert!(names.len() >= 4, "{names:?}");
     for path in names {
-        let p = Platform::from_path(&path).unwrap().with_joints(Joints::default()).unwrap();
+        // unloaded: the SIMD kernel does not serve a loaded platform
+        let p = Platform::from_path(&path).unwrap().with_joints(Joints::default()).unwrap().with_load(None);
         let p = p.clone().with_legs(p.legs().with_xi(0.004).unwrap()).unwrap();
         let h = p.home().position;
         let a = 0.1 * h.z.abs();

@@ -11,8 +11,9 @@ pub(super) fn footer_metadata(
     platform: &Platform,
     grid: &Grid,
     args: &SweepArgs,
+    columns: &[stewart_vib::Column],
     shard: Shard,
     ids: &Range<u64>,
 ) -> Vec<(String, String)> {
-    metadata("stewart-sweep", platform, args.model.frame, &args.columns.0, Source::Grid { grid, shard, ids })
+    metadata("stewart-sweep", platform, args.model.frame, columns, Source::Grid { grid, shard, ids })
 }

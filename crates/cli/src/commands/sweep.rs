@@ -99,10 +99,11 @@ pub(crate) fn run(args: &SweepArgs) -> Result<()> {
         let (t, w) = TempOutput::create(&out)?;
         (Some(t), Box::new(w))
     };
-    let columns = &args.columns.0;
+    // a loaded platform's maps hold the `load` group too
+    let columns = &stewart_vib::with_platform_defaults(&args.columns.0, &platform);
     let opened = match format {
         cli::Format::Parquet => {
-            let metadata = footer_metadata(&platform, &grid, args, shard, &ids);
+            let metadata = footer_metadata(&platform, &grid, args, columns, shard, &ids);
             let compression = args.compression.unwrap_or_default();
             Opened::Parquet(Box::new(format::parquet::open(sink, columns, metadata, compression)?))
         }

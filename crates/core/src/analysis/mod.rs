@@ -201,8 +201,9 @@ impl Platform {
             (g.modes, o)
         };
         if self.load.is_some() && stable.is_none() {
-            // a zero load: the unloaded model's numbers, its legs carrying nothing
-            stable = Some(linalg::sym_min_eig(&reduced(&stiffness, &inertia)?, "L⁻¹KL⁻ᵀ")? > 0.0);
+            // a zero load: the unloaded model's numbers, its legs carrying nothing; it stands
+            // where it is not singular (K ≻ 0 beyond round-off)
+            stable = Some(!singular);
             leg_forces = Some([0.0; 6]);
             geometric_stiffness = Some(Mat6::zeros());
         }

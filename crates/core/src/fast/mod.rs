@@ -170,10 +170,11 @@ pub(crate) struct Located<S: Simd> {
 
 impl Kernel {
     /// Proportional damping (`D = ξK`, joints included) takes the closed form, any other
-    /// the general path ([`general`]). `None` for a platform with a `[load]`: its statics and
-    /// geometric stiffness are the full analysis's.
+    /// the general path ([`general`]). `None` for a platform with a non-zero load: its
+    /// statics and geometric stiffness are the full analysis's (a zero load is the unloaded
+    /// model, whose `load` columns the evaluator fills).
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
-        if p.load().is_some() {
+        if p.active_load().is_some() {
             return None;
         }
         let damping = match (p.proportional_xi(), p.legs.damping_model()) {

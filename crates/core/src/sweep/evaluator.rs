@@ -172,13 +172,20 @@ impl Evaluator {
     /// and no joint terms, so the factor is `ξ_req/ξ`; the full analysis's general search
     /// agrees, a test).
     fn finish_fast(&self, rows: &mut [Row]) {
-        if !self.leg_stiffness && !self.design {
+        // a zero `[load]` (the kernel serves no other): the legs carry nothing, and the
+        // platform stands where it is not singular, as the full analysis says
+        let zero_load = self.platform.load().is_some();
+        if !self.leg_stiffness && !self.design && !zero_load {
             return;
         }
         let xi = self.platform.proportional_xi();
         for row in rows {
             let lengths = row.leg_lengths;
             if let Some(v) = &mut row.values {
+                if zero_load {
+                    v.stable = Some(!v.singular);
+                    v.leg_forces = Some(Box::new([0.0; 6]));
+                }
                 if self.leg_stiffness {
                     v.leg_stiffness = Some(Box::new(self.platform.legs.stiffness_at(&lengths)));
                 }
