@@ -13,6 +13,7 @@ mod kernel;
 mod kernel_general;
 mod kernel_modes;
 mod kernel_struts;
+mod load_dynamics;
 mod modes;
 mod overdamping;
 mod singular;
