@@ -14,6 +14,7 @@ mod kernel_general;
 mod kernel_modes;
 mod kernel_struts;
 mod load;
+mod load_dynamics;
 mod modes;
 mod overdamping;
 mod singular;
