@@ -8,9 +8,7 @@
 use rand::RngExt;
 use rand::rngs::StdRng;
 use stewart_vib::nalgebra::{Rotation3, Vector3, Vector6};
-use stewart_vib::{
-    Column, Evaluator, FrameChoice, Grid, Legs, Load, Mat6, Platform, Pose, Summary, Value,
-};
+use stewart_vib::{Column, Evaluator, FrameChoice, Grid, Legs, Load, Mat6, Platform, Pose, Summary, Value};
 
 use crate::common::{random_payload, random_pose, rng};
 use crate::struts::random_leg_mass;
@@ -149,8 +147,7 @@ fn the_leg_forces_balance_the_load() {
                 let (lo, up) = (m.lower(), m.upper());
                 // the lower body hangs on both joints; the upper one's weight all reaches b,
                 // less what its offset r₂ towards a puts on the base joint
-                let on_b = perp(g * lo.mass()[i]) * (lo.com()[i] / l)
-                    + g * up.mass()[i]
+                let on_b = perp(g * lo.mass()[i]) * (lo.com()[i] / l) + g * up.mass()[i]
                     - perp(g * up.mass()[i]) * (up.com()[i] / l);
                 add(b, on_b);
             }
@@ -270,7 +267,8 @@ fn a_zero_load_is_the_unloaded_model_and_a_small_one_is_close() {
         let unloaded = p.clone().with_load(None);
         let zero = p.clone().with_load(Some(Load::new(Vector3::zeros(), Vector3::zeros(), full.point()).unwrap()));
         let pose = random_pose(&mut r);
-        let (a0, az) = (unloaded.analyze(&pose, FrameChoice::Com).unwrap(), zero.analyze(&pose, FrameChoice::Com).unwrap());
+        let (a0, az) =
+            (unloaded.analyze(&pose, FrameChoice::Com).unwrap(), zero.analyze(&pose, FrameChoice::Com).unwrap());
         assert_eq!(a0.stiffness, az.stiffness);
         assert_eq!(a0.damped, az.damped);
         assert_eq!(a0.overdamping, az.overdamping);
@@ -407,7 +405,10 @@ fn the_load_in_the_platform_file() {
     assert!(e.contains("unknown field `mass`") && e.contains(&format!("line {line},")), "{e}");
     // certify refuses the loaded platform, naming the table
     let e = p
-        .certify(&stewart_vib::PoseBox::parse("x=-0.01:0.01", p.home()).unwrap(), &stewart_vib::CertifyOptions::default())
+        .certify(
+            &stewart_vib::PoseBox::parse("x=-0.01:0.01", p.home()).unwrap(),
+            &stewart_vib::CertifyOptions::default(),
+        )
         .unwrap_err()
         .to_string();
     assert!(e.contains("[load]"), "{e}");

@@ -70,16 +70,16 @@ pub use platform::config::{
     PayloadFile, PerLeg, PlatformFile, SymmetricFile,
 };
 pub use platform::{
-    Actuator, Joint, Joints, LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, Load, MIN_LEG_LENGTH,
-    Payload, Platform,
+    Actuator, Joint, Joints, LegBody, LegDamping, LegMass, LegState, LegStiffness, Legs, Load, MIN_LEG_LENGTH, Payload,
+    Platform,
 };
 pub use pose::{AXES, Pose};
 pub use screw::{ScrewAxis, reciprocal_product, screw_axis, skew};
 pub use sweep::{
     Axis, COLUMNS, Column, ColumnDef, ColumnType, DEFAULT_COLUMNS, DampingBasis, DesignedDamping, Evaluator, Extreme,
     Grid, Group, METADATA_PREFIX, ModeValues, PIECE_POSES, Read, Row, RowValues, Shard, Source, Summary, Value,
-    Verdict, WINDOW_POSES, default_columns, fmt_pose, markdown_table, metadata, parse_columns, pieces,
-    select_columns, with_platform_defaults,
+    Verdict, WINDOW_POSES, default_columns, fmt_pose, markdown_table, metadata, parse_columns, pieces, select_columns,
+    with_platform_defaults,
 };
 
 /// The fast kernel's parts, for the project's own tests, benches and profiling examples:

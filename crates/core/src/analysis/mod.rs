@@ -15,9 +15,7 @@ use crate::math::Mat6;
 use crate::platform::{LegState, Platform};
 use crate::pose::Pose;
 use modes::{DampedModes, HarmonicModes, damped_general, damped_proportional, harmonic_modes};
-use overdamping::{
-    Overdamping, damping_scale_req, duffin_certificate, overdamping_general, overdamping_proportional,
-};
+use overdamping::{Overdamping, damping_scale_req, duffin_certificate, overdamping_general, overdamping_proportional};
 
 /// A pose is flagged singular when `μ_max/μ_min` exceeds this: the condition number of
 /// the leg wrenches weighted by stiffness and mass, `N^{-1/2} W diag(√k)`, whose squared
@@ -119,6 +117,7 @@ pub struct Matrices {
     pub stiffness_elastic: Mat6,
     /// With a non-zero load: the statics (leg forces; `K_g` in `frame`), `None` inside where
     /// the legs cannot hold the load.
+    #[allow(clippy::option_option, reason = "no load, and a load the legs cannot hold, are two different answers")]
     pub statics: Option<Option<statics::Statics>>,
 }
 
@@ -190,7 +189,15 @@ impl Platform {
             }
             stable = Some(is_stable);
             let o = if is_stable {
-                overdamping_loaded(&stiffness, &stiffness_elastic, &damping, &inertia, &modes, &g.modes, self.elastic_xi())?
+                overdamping_loaded(
+                    &stiffness,
+                    &stiffness_elastic,
+                    &damping,
+                    &inertia,
+                    &modes,
+                    &g.modes,
+                    self.elastic_xi(),
+                )?
             } else {
                 Overdamping { min_eig: None, margin: None, overdamped: false, xi_req_s: None }
             };

@@ -66,7 +66,12 @@ fn forces(load: &Load, payload: (f64, Vec3), pose: &Pose, legs: &LegState, mass:
     let (m, com) = payload;
     let c = pose.transform_point(&com);
     let x_f = pose.transform_point(&load.point().unwrap_or(com));
-    let mut out = Forces { at: [(Vec3::zeros(), Vec3::zeros()); MAX_FORCES], count: 2, legs: [Vec3::zeros(); 6], alpha: [0.0; 6] };
+    let mut out = Forces {
+        at: [(Vec3::zeros(), Vec3::zeros()); MAX_FORCES],
+        count: 2,
+        legs: [Vec3::zeros(); 6],
+        alpha: [0.0; 6],
+    };
     out.at[0] = (c, g * m);
     out.at[1] = (x_f, load.force());
     if let Some(mass) = mass.filter(|m| !m.is_zero()) {

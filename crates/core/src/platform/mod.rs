@@ -69,6 +69,7 @@ pub(crate) struct BaseModel {
     /// The legs' and joints' part of `K` (all of it without a load).
     pub(crate) stiffness_elastic: Mat6,
     /// With a non-zero load: its statics (`None` inside where the legs cannot hold it).
+    #[allow(clippy::option_option, reason = "no load, and a load the legs cannot hold, are two different answers")]
     pub(crate) statics: Option<Option<crate::analysis::statics::Statics>>,
     /// The legs' part of `D`, `Σ δᵢ wᵢwᵢᵀ`.
     pub(crate) damping_legs: Mat6,
@@ -587,7 +588,12 @@ impl Platform {
             }),
             load: self.load.map(|l| {
                 let a = |v: Vec3| [v.x, v.y, v.z];
-                LoadFile { gravity: Some(a(l.gravity())), force: Some(a(l.force())), point: l.point().map(a), torque: None }
+                LoadFile {
+                    gravity: Some(a(l.gravity())),
+                    force: Some(a(l.force())),
+                    point: l.point().map(a),
+                    torque: None,
+                }
             }),
         }
     }

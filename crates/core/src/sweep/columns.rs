@@ -514,9 +514,7 @@ pub fn default_columns(platform: &crate::Platform) -> Vec<Column> {
 pub fn with_platform_defaults(columns: &[Column], platform: &crate::Platform) -> Vec<Column> {
     let loaded = platform.load().is_some();
     Column::every()
-        .filter(|c| {
-            DEFAULT_COLUMNS.contains(c) || columns.contains(c) || (loaded && c.group_of() == Group::Load)
-        })
+        .filter(|c| DEFAULT_COLUMNS.contains(c) || columns.contains(c) || (loaded && c.group_of() == Group::Load))
         .collect()
 }
 

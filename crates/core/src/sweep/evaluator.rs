@@ -305,9 +305,8 @@ pub(crate) fn row_values(a: &Analysis) -> RowValues {
         margin: a.overdamping.margin,
         overdamped: a.overdamping.overdamped,
         xi_req_s: a.overdamping.xi_req_s,
-        modes: stable.then(|| {
-            Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })
-        }),
+        modes: stable
+            .then(|| Box::new(ModeValues { frequencies_hz: f, damping_ratios: a.damped.damping_ratios, pitches_m })),
         leg_stiffness: None,
         damping_scale_req: None,
         stable: a.stable,
