@@ -313,6 +313,17 @@ impl Summary {
         }
     }
 
+    /// The poses a damping advice covers: reachable, and neither singular nor unstable (no
+    /// damping over-damps those).
+    fn scope(&self) -> &'static str {
+        match (self.singular > 0, self.unstable > 0) {
+            (false, false) => "every reachable pose",
+            (true, false) => "every non-singular reachable pose",
+            (false, true) => "every stable reachable pose",
+            (true, true) => "every stable, non-singular reachable pose",
+        }
+    }
+
     /// The report: a few lines for a person, the damping advice in the platform's terms
     /// (`basis`); with `elapsed`, a last line of time and rate.
     pub fn report(&self, basis: &DampingBasis, elapsed: Option<Duration>) -> String {
@@ -376,7 +387,7 @@ impl Summary {
         }
         if let (Some(x), Some(delta)) = (self.max_xi_req, self.leg_damping(basis)) {
             let deltas: Vec<String> = delta.iter().map(|d| format!("{d:.4e}")).collect();
-            let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
+            let scope = self.scope();
             let _ = writeln!(
                 s,
                 "over-damping {scope} needs xi = delta/k >= {:.6e} s (worst at pose {}: {}), i.e. leg damping delta = [{}] N s/m",
@@ -391,7 +402,7 @@ impl Summary {
             }
         }
         if let (Some(x), Some(design)) = (self.max_damping_scale, self.designed_damping(basis)) {
-            let scope = if self.singular > 0 { "every non-singular reachable pose" } else { "every reachable pose" };
+            let scope = self.scope();
             let what = match design {
                 DesignedDamping::Delta(d) => {
                     let d: Vec<String> = d.iter().map(|d| format!("{d:.4e}")).collect();
