@@ -253,6 +253,8 @@ head -n -2 whole.err >want.txt
 [ -s want.txt ] || die "the unsharded sweep printed no summary"
 diff -u want.txt "summary-$summary.out" >&2 || die "the summary job's output is not the unsharded sweep's summary"
 say "the summary job printed the unsharded sweep's summary ($(wc -l <want.txt) lines)"
+# before it, the maps verified: one ok line per shard and one for the grid's coverage
+[ "$(grep -c '^ok ' "verify-$summary.txt")" = 5 ] || { cat "verify-$summary.txt" >&2; die "the summary job did not verify the 4 shards"; }
 
 # the rows, cell for cell, read by a Rust test (it knows where from these variables)
 cd "$root"

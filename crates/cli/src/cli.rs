@@ -54,6 +54,9 @@ pub(crate) enum Command {
     /// hence the required xi = delta/k bracketed, and the verdict on the platform's xi
     /// (branch and bound; not only at grid points).
     Certify(CertifyArgs),
+    /// Check map files: every page's checksum, the footers, and that the files cover their
+    /// grid exactly once. One line per file; exit status 0 only when all is well.
+    Verify(VerifyArgs),
 }
 
 /// Which platform, and the frame of the matrices.
@@ -155,6 +158,15 @@ pub(crate) struct SummaryArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     pub(crate) json: bool,
+}
+
+/// `verify`.
+#[derive(Debug, Args)]
+pub(crate) struct VerifyArgs {
+    /// Parquet map files, folders (every *.parquet below them) or glob patterns, as
+    /// `summary` takes them.
+    #[arg(value_name = "FILE|DIR|GLOB", required = true)]
+    pub(crate) maps: Vec<PathBuf>,
 }
 
 /// `inspect`.

@@ -11,6 +11,7 @@ mod commands;
 mod format;
 mod maps;
 mod output;
+mod pages;
 mod pipeline;
 mod plot;
 mod signals;
@@ -89,6 +90,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Init(args)) => commands::init::run(&args),
         Some(Command::Plot(args)) => commands::plot::run(&args),
         Some(Command::Certify(args)) => commands::certify::run(&args),
+        Some(Command::Verify(args)) => commands::verify::run(&args),
         None => commands::sweep::run(&cli.sweep),
     }
 }

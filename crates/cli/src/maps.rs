@@ -38,9 +38,10 @@ use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, UInt64Array};
 use arrow_schema::{DataType, SchemaRef};
 use parquet::arrow::ProjectionMask;
 use parquet::arrow::arrow_reader::{ArrowReaderMetadata, ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
+use rayon::prelude::*;
 use stewart_vib::{Column, ColumnType, FrameChoice, Grid, METADATA_PREFIX, Platform, Shard};
 
-use crate::input_error;
+use crate::{input_error, pages};
 
 /// Rows per record batch at most.
 pub(crate) const BATCH_ROWS: usize = 1 << 16;
@@ -49,7 +50,7 @@ pub(crate) const BATCH_ROWS: usize = 1 << 16;
 pub(crate) const SHARED_KEYS: [&str; 4] = ["platform", "grid", "frame", "columns"];
 
 /// A path as the messages quote it.
-fn quoted(path: &Path) -> String {
+pub(crate) fn quoted(path: &Path) -> String {
     format!("{:?}", path.display().to_string())
 }
 
@@ -145,6 +146,8 @@ pub(crate) struct MapFile {
     pose_ids: Range<u64>,
     columns: Vec<Column>,
     reader: ArrowReaderMetadata,
+    /// What the page check read.
+    checked: pages::Checked,
 }
 
 impl MapFile {
@@ -156,8 +159,15 @@ impl MapFile {
     pub(crate) fn open(path: &Path) -> Result<MapFile> {
         let q = quoted(path);
         let file = File::open(path).map_err(|e| input_error(format!("{q}: could not open the file: {e}")))?;
-        let reader = ArrowReaderMetadata::load(&file, ArrowReaderOptions::new())
-            .map_err(|e| input_error(format!("{q}: not a Parquet file ({e})")))?;
+        let reader = ArrowReaderMetadata::load(&file, ArrowReaderOptions::new()).map_err(|e| {
+            // a file that starts as Parquet does is a damaged one (truncated, say: exit
+            // status 1), anything else is not Parquet at all (the wrong argument: 2)
+            if starts_as_parquet(&file) {
+                anyhow!("{q}: damaged: its Parquet footer cannot be read ({e}); the file is truncated or overwritten")
+            } else {
+                input_error(format!("{q}: not a Parquet file ({e})"))
+            }
+        })?;
         let keys: Vec<(String, String)> = reader
             .metadata()
             .file_metadata()
@@ -172,6 +182,7 @@ impl MapFile {
                 "{q}: not a map of stewart-vib (its footer has no {METADATA_PREFIX}* keys)"
             )));
         }
+        let checked = pages::verify(&file, reader.metadata()).map_err(|d| anyhow!("{q}: damaged: {d}"))?;
         let get = |key: &str| -> Result<&str> {
             keys.iter().find(|(k, _)| k.strip_prefix(METADATA_PREFIX) == Some(key)).map(|(_, v)| v.as_str()).ok_or_else(
                 || {
@@ -246,7 +257,12 @@ impl MapFile {
                 pose_ids.end - pose_ids.start
             )));
         }
-        Ok(MapFile { path: path.to_owned(), keys, platform, grid, frame, shard, pose_ids, columns, reader })
+        Ok(MapFile { path: path.to_owned(), keys, platform, grid, frame, shard, pose_ids, columns, reader, checked })
+    }
+
+    /// The pages checked when it was opened, and its row groups.
+    pub(crate) fn checked(&self) -> (pages::Checked, usize) {
+        (self.checked, self.reader.metadata().num_row_groups())
     }
 
     /// The path.
@@ -319,6 +335,13 @@ impl MapFile {
             .with_context(|| format!("{}: could not read the rows", quoted(&self.path)))?;
         Ok(FileBatches { file: self, reader, next_id: self.pose_ids.start })
     }
+}
+
+/// Whether `file` starts with Parquet's magic `PAR1`.
+fn starts_as_parquet(mut file: &File) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut magic = [0; 4];
+    file.seek(SeekFrom::Start(0)).is_ok() && file.read_exact(&mut magic).is_ok() && magic == *b"PAR1"
 }
 
 /// `LO..HI` with `LO <= HI`.
@@ -460,7 +483,10 @@ impl Maps {
     /// ([`Maps::from_files`]).
     pub(crate) fn open<S: AsRef<OsStr>>(args: &[S]) -> Result<Maps> {
         let paths = expand(args)?;
-        let files = paths.iter().map(|p| MapFile::open(p)).collect::<Result<Vec<_>>>()?;
+        // in parallel (each file's pages are checked as it opens), the first error in
+        // path order reported
+        let opened: Vec<Result<MapFile>> = paths.par_iter().map(|p| MapFile::open(p)).collect();
+        let files = opened.into_iter().collect::<Result<Vec<_>>>()?;
         Maps::from_files(files)
     }
 

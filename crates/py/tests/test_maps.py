@@ -101,7 +101,7 @@ def write_shards(tmp_path: Path, p: sv.Platform, grid: str, shards: list[int], n
     files = []
     for k in shards:
         f = tmp_path / f"map-{k}-of-{n}.parquet"
-        pq.write_table(sv.sweep_table(grid, platform=p, shard=f"{k}/{n}", **kwargs), f)
+        pq.write_table(sv.sweep_table(grid, platform=p, shard=f"{k}/{n}", **kwargs), f, write_page_checksum=True)
         files.append(f)
     return files
 

@@ -3,23 +3,18 @@
 //! ([`Platform::certify`]); this parses and prints.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context as _, Result};
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
-use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
 use serde_json::Value as Json;
 use stewart_vib::{Certificate, CertifyOptions, CertifyVerdict, Platform, PoseBox, fmt_pose};
 
 use super::{load_platform, print};
 use crate::cli::CertifyArgs;
+use crate::format::parquet::{Values, write_table};
 use crate::input_error;
 use crate::output::TempOutput;
 
@@ -140,34 +135,27 @@ pub(crate) fn report(platform: &Platform, c: &Certificate, seconds: f64) -> Stri
 /// of `--json`). The file appears only when complete.
 pub(crate) fn write_cells(path: &Path, platform: &Platform, c: &Certificate) -> Result<()> {
     let mut fields = vec![Field::new("cell_id", DataType::UInt64, false)];
-    let mut columns: Vec<ArrayRef> = vec![Arc::new(UInt64Array::from_iter_values(0..c.cell_records.len() as u64))];
+    let mut columns = vec![Values::uint64(0..c.cell_records.len() as u64)];
     for (j, axis) in stewart_vib::AXES.iter().enumerate() {
         let unit = if j < 3 { "m" } else { "deg" };
         for (end, pick) in [("lo", true), ("hi", false)] {
             fields.push(Field::new(format!("{axis}_{end}_{unit}"), DataType::Float64, false));
             let v = c.cell_records.iter().map(|r| if pick { r.lo_deg[j] } else { r.hi_deg[j] });
-            columns.push(Arc::new(Float64Array::from_iter_values(v)));
+            columns.push(Values::Float(v.collect(), None));
         }
     }
     fields.push(Field::new("status", DataType::Utf8, false));
-    columns.push(Arc::new(StringArray::from_iter_values(c.cell_records.iter().map(|r| r.status.name()))));
+    columns.push(Values::text(c.cell_records.iter().map(|r| r.status.name())));
     fields.push(Field::new("mu_lower_rad_s", DataType::Float64, true));
-    columns.push(Arc::new(Float64Array::from(c.cell_records.iter().map(|r| r.mu_lower_rad_s).collect::<Vec<_>>())));
+    columns.push(Values::optional_f64(&c.cell_records.iter().map(|r| r.mu_lower_rad_s).collect::<Vec<_>>()));
     let metadata = [
         ("stewart_vib.version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
         ("stewart_vib.platform".to_owned(), platform.to_json()),
         ("stewart_vib.certificate".to_owned(), c.to_json(platform).to_string()),
     ];
-    let schema = Arc::new(Schema::new(fields));
-    let batch = RecordBatch::try_new(schema.clone(), columns).context("the cells' table")?;
-    let props = WriterProperties::builder()
-        .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
-        .set_key_value_metadata(Some(metadata.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect()))
-        .build();
     let (tmp, w) = TempOutput::create(path)?;
-    let shown = || format!("could not write {}", path.display());
-    let mut writer = ArrowWriter::try_new(w, schema, Some(props)).with_context(shown)?;
-    writer.write(&batch).with_context(shown)?;
-    writer.into_inner().with_context(shown)?.flush().with_context(shown)?;
+    let compression = Compression::ZSTD(ZstdLevel::try_new(3)?);
+    write_table(w, Schema::new(fields), &metadata, compression, &columns)
+        .with_context(|| format!("could not write {}", path.display()))?;
     tmp.commit()
 }

@@ -8,6 +8,7 @@ mod metadata;
 pub(crate) mod plot;
 pub(crate) mod summary;
 pub(crate) mod sweep;
+pub(crate) mod verify;
 
 use std::io::Write;
 use std::path::Path;

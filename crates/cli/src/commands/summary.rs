@@ -93,3 +93,30 @@ fn summarise_file(file: &MapFile) -> Result<Summary> {
     }
     Ok(s)
 }
+
+#[cfg(test)]
+mod tests {
+    use stewart_vib::{Column, Platform, Shard};
+
+    use super::*;
+    use crate::maps::tests::{GRID, write_map};
+
+    #[test]
+    fn maps_without_the_summarys_columns_are_named() {
+        // a map of only its pose columns and `reachable` (as a tool that selects columns
+        // might write), its column list saying so
+        let dir = tempfile::tempdir().unwrap();
+        let keep = ["pose_id", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "reachable"];
+        let keep: Vec<Column> = keep.iter().map(|n| Column::named(n).unwrap()).collect();
+        let thin =
+            write_map(dir.path(), "thin.parquet", &Platform::default(), GRID, Shard::new(1, 1).unwrap(), &keep, |_| {});
+        let maps = Maps::open(&[thin]).unwrap();
+        let e = summarise(&maps).unwrap_err();
+        assert!(e.downcast_ref::<crate::InputError>().is_none(), "exit status 1, not 2");
+        let text = format!("{e:#}");
+        assert!(
+            text.contains("the summary needs the columns singular, overdamped, margin, xi_req_s, which the maps lack"),
+            "{text}"
+        );
+    }
+}

@@ -6,6 +6,7 @@
 //! parquet-rs's typed column writers into in-memory column chunks of the open row group,
 //! and hands finished row groups to the sink, which splices the chunks into the file.
 
+use std::io::Write as _;
 use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, Result};
@@ -15,6 +16,7 @@ use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, Encoding, ZstdLevel};
 use parquet::column::page::{CompressedPage, PageWriteSpec, PageWriter};
 use parquet::column::writer::{ColumnCloseResult, ColumnWriter, get_column_writer};
+use parquet::data_type::ByteArray;
 use parquet::errors::ParquetError;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties, WriterPropertiesPtr};
@@ -26,8 +28,8 @@ use stewart_vib::{Column, ColumnType, Read, Row};
 use super::footer::FooterPatch;
 use super::stats::ChunkStats;
 use super::{Format, Out, Writer};
-use crate::cli;
 use crate::pipeline::{Encode, Sink};
+use crate::{cli, pages};
 
 /// Rows per Parquet row group at most (row groups are also capped in bytes).
 const ROW_GROUP_ROWS: usize = 1 << 19;
@@ -63,11 +65,43 @@ pub(crate) struct Piece {
 /// nullable column only the non-null values, in order, and the definition levels (1 for
 /// a value, 0 for a null) only if there is a null, `None` otherwise (the usual case:
 /// every pose reachable).
-enum Values {
+pub(crate) enum Values {
     /// Pose ids: Parquet stores UINT_64 as INT64, the same bits.
     Int(Vec<i64>),
     Float(Vec<f64>, Option<Vec<i16>>),
     Bool(Vec<bool>, Option<Vec<i16>>),
+    /// UTF-8 strings (certify's cell status), never null.
+    Text(Vec<ByteArray>),
+}
+
+impl Values {
+    /// Unsigned integers (Parquet's INT64 holds their bits).
+    pub(crate) fn uint64(v: impl IntoIterator<Item = u64>) -> Values {
+        #[allow(clippy::cast_possible_wrap, reason = "UINT_64 is stored as INT64, the same bits")]
+        Values::Int(v.into_iter().map(|x| x as i64).collect())
+    }
+
+    /// Floats, some of them null.
+    pub(crate) fn optional_f64(v: &[Option<f64>]) -> Values {
+        let values = v.iter().flatten().copied().collect();
+        let levels = v.iter().any(Option::is_none).then(|| v.iter().map(|x| i16::from(x.is_some())).collect());
+        Values::Float(values, levels)
+    }
+
+    /// Strings.
+    pub(crate) fn text<'a>(v: impl IntoIterator<Item = &'a str>) -> Values {
+        Values::Text(v.into_iter().map(|t| ByteArray::from(t.as_bytes().to_vec())).collect())
+    }
+
+    /// Its number of rows.
+    fn rows(&self) -> usize {
+        match self {
+            Values::Int(v) => v.len(),
+            Values::Text(v) => v.len(),
+            Values::Float(v, l) => l.as_ref().map_or(v.len(), Vec::len),
+            Values::Bool(v, l) => l.as_ref().map_or(v.len(), Vec::len),
+        }
+    }
 }
 
 /// A finished row group: one column chunk per column, in schema order, each its encoded
@@ -229,18 +263,39 @@ fn open_with(
 struct Pages {
     out: TrackedWrite<Vec<u8>>,
     rows: u64,
+    /// The page being serialised, before its checksum goes into its header.
+    scratch: Vec<u8>,
 }
 
 /// A [`PageWriter`] into memory: each page serialised (its header and bytes) as
-/// parquet-rs's file writer does, into a buffer shared with the [`ChunkWriter`] (the
-/// column writer owns its page writer, and the buffer is taken back when it is closed).
+/// parquet-rs's file writer does, with the page's CRC-32 added to its header
+/// ([`pages::insert_crc`]), into a buffer shared with the [`ChunkWriter`] (the column writer
+/// owns its page writer, and the buffer is taken back when it is closed).
 struct SharedPages(Arc<Mutex<Pages>>);
 
 impl PageWriter for SharedPages {
     fn write_page(&mut self, page: CompressedPage) -> parquet::errors::Result<PageWriteSpec> {
         let mut pages = self.0.lock().map_err(|_| ParquetError::General("a column writer panicked".into()))?;
         let rows = u64::from(page.num_values());
-        let spec = SerializedPageWriter::new(&mut pages.out).write_page(page)?;
+        let crc = crc32fast::hash(page.data());
+        let data_len = page.data().len();
+        let mut scratch = TrackedWrite::new(std::mem::take(&mut pages.scratch));
+        let mut spec = SerializedPageWriter::new(&mut scratch).write_page(page)?;
+        let mut scratch = scratch.into_inner()?;
+        let header_len = scratch.len() - data_len;
+        let start = pages.out.bytes_written();
+        let mut header = Vec::with_capacity(header_len + 6);
+        pages::insert_crc(&scratch[..header_len], crc, &mut header)
+            .map_err(|e| ParquetError::General(format!("could not add the page checksum: {e}")))?;
+        pages.out.write_all(&header)?;
+        pages.out.write_all(&scratch[header_len..])?;
+        let added = header.len() - header_len;
+        spec.offset = start as u64;
+        spec.uncompressed_size += added;
+        spec.compressed_size += added;
+        spec.bytes_written += added as u64;
+        scratch.clear();
+        pages.scratch = scratch;
         pages.rows += rows;
         Ok(spec)
     }
@@ -255,7 +310,8 @@ impl PageWriter for SharedPages {
 struct ChunkWriter {
     writer: ColumnWriter<'static>,
     pages: Arc<Mutex<Pages>>,
-    stats: ChunkStats,
+    /// Ours (the sweep), or `None` where parquet-rs computes them ([`write_table`]).
+    stats: Option<ChunkStats>,
     /// Whether the column is nullable (definition levels written).
     nullable: bool,
     /// Rows given to the writer.
@@ -292,11 +348,16 @@ fn levels(l: Option<&[i16]>, nullable: bool) -> parquet::errors::Result<Option<&
 }
 
 impl ChunkWriter {
-    fn new(descr: &ColumnDescPtr, props: &WriterPropertiesPtr, kind: &DataType, capacity: usize) -> Self {
-        let pages = Arc::new(Mutex::new(Pages { out: TrackedWrite::new(Vec::with_capacity(capacity)), rows: 0 }));
+    fn new(descr: &ColumnDescPtr, props: &WriterPropertiesPtr, kind: Option<&DataType>, capacity: usize) -> Self {
+        let pages = Arc::new(Mutex::new(Pages {
+            out: TrackedWrite::new(Vec::with_capacity(capacity)),
+            rows: 0,
+            scratch: Vec::new(),
+        }));
         let writer = get_column_writer(descr.clone(), props.clone(), Box::new(SharedPages(pages.clone())));
-        let bits = if *kind == DataType::Boolean { 1 } else { 64 };
-        ChunkWriter { writer, pages, stats: ChunkStats::new(kind), nullable: descr.max_def_level() > 0, rows: 0, bits }
+        let bits = if kind == Some(&DataType::Boolean) { 1 } else { 64 };
+        let stats = kind.map(ChunkStats::new);
+        ChunkWriter { writer, pages, stats, nullable: descr.max_def_level() > 0, rows: 0, bits }
     }
 
     /// Write rows `offset .. offset + len` of `values`; `ones` holds at least `len` ones.
@@ -306,18 +367,27 @@ impl ChunkWriter {
         match (&mut self.writer, values) {
             (ColumnWriter::Int64ColumnWriter(w), Values::Int(v)) if !nullable => {
                 let v = &v[offset..offset + len];
-                self.stats.add_u64(v);
+                if let Some(s) = &mut self.stats {
+                    s.add_u64(v);
+                }
                 w.write_batch(v, None, None)?;
             }
             (ColumnWriter::DoubleColumnWriter(w), Values::Float(v, l)) => {
                 let (v, def) = rows_of(v, levels(l.as_deref(), nullable)?, ones, offset, len);
-                self.stats.add_f64(v, (len - v.len()) as u64);
+                if let Some(s) = &mut self.stats {
+                    s.add_f64(v, (len - v.len()) as u64);
+                }
                 w.write_batch(v, nullable.then_some(def), None)?;
             }
             (ColumnWriter::BoolColumnWriter(w), Values::Bool(v, l)) => {
                 let (v, def) = rows_of(v, levels(l.as_deref(), nullable)?, ones, offset, len);
-                self.stats.add_bool(v, (len - v.len()) as u64);
+                if let Some(s) = &mut self.stats {
+                    s.add_bool(v, (len - v.len()) as u64);
+                }
                 w.write_batch(v, nullable.then_some(def), None)?;
+            }
+            (ColumnWriter::ByteArrayColumnWriter(w), Values::Text(v)) if !nullable => {
+                w.write_batch(&v[offset..offset + len], None, None)?;
             }
             _ => return Err(mismatch()),
         }
@@ -333,12 +403,14 @@ impl ChunkWriter {
         })
     }
 
-    /// The finished column chunk, with our statistics in its metadata.
+    /// The finished column chunk, with our statistics (if ours) in its metadata.
     fn close(self) -> parquet::errors::Result<(Bytes, ColumnCloseResult)> {
         let ChunkWriter { writer, pages, stats, .. } = self;
         let mut close = writer.close()?;
-        let meta = close.metadata.clone();
-        close.metadata = meta.into_builder().set_statistics(stats.statistics()).build()?;
+        if let Some(stats) = stats {
+            let meta = close.metadata.clone();
+            close.metadata = meta.into_builder().set_statistics(stats.statistics()).build()?;
+        }
         // the column writer (and its page writer) is gone: the buffer is ours alone
         let pages = Arc::try_unwrap(pages)
             .map_err(|_| ParquetError::General("a column chunk is still being written".into()))?
@@ -383,7 +455,7 @@ impl ParquetEncoder {
                 .iter()
                 .zip(schema.fields())
                 .zip(hints.iter())
-                .map(|((d, f), &h)| ChunkWriter::new(d, props, f.data_type(), h + h / 8))
+                .map(|((d, f), &h)| ChunkWriter::new(d, props, Some(f.data_type()), h + h / 8))
                 .collect();
             OpenGroup { writers, rows: 0 }
         })
@@ -487,6 +559,48 @@ impl Sink for ParquetSink {
     }
 }
 
+/// A whole table written at once, as one row group, with a checksum in every page (as the
+/// sweep's maps): `columns` in `schema`'s order, all of the same length, and `metadata` in
+/// the footer and on the embedded Arrow schema. Statistics are parquet-rs's. Certify's
+/// cells.
+pub(crate) fn write_table(
+    out: impl std::io::Write + Send,
+    schema: Schema,
+    metadata: &[(String, String)],
+    compression: Compression,
+    columns: &[Values],
+) -> Result<()> {
+    let rows = columns.first().map_or(0, Values::rows);
+    if columns.len() != schema.fields().len() || columns.iter().any(|c| c.rows() != rows) {
+        anyhow::bail!("a table's columns are not its schema's, or not of one length");
+    }
+    let schema = Arc::new(schema.with_metadata(metadata.iter().cloned().collect::<std::collections::HashMap<_, _>>()));
+    let props = WriterProperties::builder()
+        .set_compression(compression)
+        .set_key_value_metadata(Some(metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect()))
+        .build();
+    let (mut file, _) = ArrowWriter::try_new(out, schema, Some(props))
+        .and_then(ArrowWriter::into_serialized_writer)
+        .context("could not start the Parquet file")?;
+    let descr = file.schema_descr();
+    let descrs: Vec<ColumnDescPtr> = (0..descr.num_columns()).map(|i| descr.column(i)).collect();
+    let props = file.properties().clone();
+    let ones = vec![1; rows];
+    let mut group = file.next_row_group().context("could not start a Parquet row group")?;
+    for (d, values) in descrs.iter().zip(columns) {
+        let mut w = ChunkWriter::new(d, &props, None, 0);
+        w.write(values, 0, rows, &ones).context("could not encode Parquet rows")?;
+        let (bytes, close) = w.close().context("could not encode Parquet rows")?;
+        group.append_column(&bytes, close).context("could not write Parquet rows")?;
+    }
+    group.close().context("could not close a Parquet row group")?;
+    file.into_inner()
+        .context("could not finish the Parquet file")?
+        .flush()
+        .context("could not finish the Parquet file")?;
+    Ok(())
+}
+
 /// The Arrow schema of a column selection.
 pub(crate) fn arrow_schema(columns: &[Column]) -> Schema {
     Schema::new(
@@ -588,6 +702,31 @@ mod tests {
             seen += batch.num_rows();
         }
         assert_eq!(seen, rows.len());
+    }
+
+    #[test]
+    fn every_page_has_the_checksum_parquet_rs_verifies() {
+        use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        let rows = many_rows();
+        let cols = Column::all();
+        let bytes = encode_all(|out| open_grouped(out, &cols, Vec::new(), 16), &rows);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.parquet");
+        std::fs::write(&path, &bytes).unwrap();
+        let meta = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap().metadata().clone();
+        let checked = pages::verify(&std::fs::File::open(&path).unwrap(), &meta).unwrap();
+        let chunks: usize = meta.row_groups().iter().map(parquet::file::metadata::RowGroupMetaData::num_columns).sum();
+        assert!(checked.pages >= chunks as u64 && checked.bytes > 0, "{checked:?}");
+        // parquet-rs's reader (its crc feature) reads the field we add: a flipped bit in a
+        // page's bytes fails its check too
+        let c = meta.row_group(2).column(cols.iter().position(|c| *c == Column::MARGIN).unwrap());
+        let at = usize::try_from(c.data_page_offset() + c.compressed_size() - 1).unwrap();
+        let mut bad = bytes.clone();
+        bad[at] ^= 0x10;
+        let reader = ParquetRecordBatchReaderBuilder::try_new(Bytes::from(bad)).unwrap().build().unwrap();
+        let e = reader.map(|b| b.map(|_| ())).collect::<Result<Vec<()>, _>>().unwrap_err();
+        assert!(e.to_string().contains("CRC checksum mismatch"), "{e}");
     }
 
     #[test]

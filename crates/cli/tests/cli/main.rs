@@ -9,6 +9,7 @@ mod docs;
 mod errors;
 mod init;
 mod inspect;
+mod integrity;
 mod interrupt;
 mod plot;
 mod slurm;

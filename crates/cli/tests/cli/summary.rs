@@ -3,12 +3,7 @@
 //! overlaps, files of another sweep and files that are not maps.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
-use arrow_array::RecordBatch;
-use parquet::arrow::ArrowWriter;
-use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
 use serde_json::Value as Json;
 
 use crate::common::{Cell, bin, read_parquet};
@@ -282,36 +277,4 @@ fn arguments_that_are_not_maps_are_exit_status_2() {
     // no argument at all: clap's usage error
     let (code, out, err) = summary::<&str>(&[]);
     assert!(code == 2 && out.is_empty() && err.contains("FILE|DIR|GLOB"), "{code} {err}");
-}
-
-#[test]
-fn maps_without_the_summarys_columns_are_named() {
-    // a map rewritten with only its pose columns and `reachable` (as a tool that selects
-    // columns might), its stewart_vib.* keys kept and its column list made to say so
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    let full = d.join("full.parquet");
-    sweep(&full, &["-q"]);
-    let pq = read_parquet(&full);
-    let keep = ["pose_id", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "reachable"];
-    let file = std::fs::File::open(&full).unwrap();
-    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
-    let kv: Vec<KeyValue> = pq
-        .kv
-        .iter()
-        .map(|(k, v)| KeyValue::new(k.clone(), if k == "stewart_vib.columns" { keep.join(",") } else { v.clone() }))
-        .collect();
-    let schema = Arc::new(arrow_schema::Schema::new(
-        keep.iter().map(|n| pq.schema.field_with_name(n).unwrap().clone()).collect::<Vec<_>>(),
-    ));
-    let thin = d.join("thin.parquet");
-    let props = WriterProperties::builder().set_key_value_metadata(Some(kv)).build();
-    let mut w = ArrowWriter::try_new(std::fs::File::create(&thin).unwrap(), schema.clone(), Some(props)).unwrap();
-    for b in reader {
-        let b = b.unwrap();
-        let cols = keep.iter().map(|n| b.column_by_name(n).unwrap().clone()).collect();
-        w.write(&RecordBatch::try_new(schema.clone(), cols).unwrap()).unwrap();
-    }
-    w.close().unwrap();
-    fails(&[&thin], 1, &["the summary needs the columns singular, overdamped, margin, xi_req_s, which the maps lack"]);
 }

@@ -164,6 +164,8 @@ def sweep_table(
 ) -> pyarrow.Table:
     """:func:`sweep` as a ``pyarrow.Table`` (with real nulls). The schema metadata has the
     CLI's Parquet footer keys (``Platform.sweep_metadata``): version, normalised platform
-    (JSON), grid, frame, shard, pose ids, columns. ``pyarrow.parquet.write_table`` then
-    writes what ``stewart-sweep`` writes."""
+    (JSON), grid, frame, shard, pose ids, columns.
+    ``pyarrow.parquet.write_table(table, path, write_page_checksum=True)`` then writes what
+    ``stewart-sweep`` writes, a checksum in every page included (which stewart-sweep's
+    readers require)."""
     return sweep(grid, platform=platform, columns=columns, shard=shard, frame=frame, threads=threads).to_arrow()

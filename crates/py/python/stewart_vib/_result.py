@@ -336,6 +336,31 @@ def to_arrow(columns: Any, metadata: Mapping[str, str] | None = None) -> pyarrow
 _META = ("stewart_vib.platform", "stewart_vib.grid", "stewart_vib.frame", "stewart_vib.columns")
 
 
+def _read_verified(pq: Any, pa: Any, f: str) -> Any:
+    """The table of the map file ``f``, every page's checksum verified by pyarrow
+    (``page_checksum_verification``); a damaged file raises ``StewartError`` naming the
+    file, the column and the row group."""
+    try:
+        return pq.read_table(f, page_checksum_verification=True)
+    except (OSError, pa.ArrowException) as e:
+        raise StewartError(f"path: {f!r} is damaged: {_locate_damage(pq, pa, f) or e}") from e
+
+
+def _locate_damage(pq: Any, pa: Any, f: str) -> str | None:
+    """Where ``f`` fails to read: ``"column C, row group G: ..."``, or ``None``."""
+    try:
+        pf = pq.ParquetFile(f, page_checksum_verification=True)
+        for g in range(pf.metadata.num_row_groups):
+            for name in pf.schema_arrow.names:
+                try:
+                    pf.read_row_group(g, columns=[name])
+                except (OSError, pa.ArrowException) as e:
+                    return f"column {name}, row group {g}: {e}"
+    except (OSError, pa.ArrowException) as e:
+        return f"its footer cannot be read: {e}"
+    return None
+
+
 def read_map(path: Any) -> Result:
     """Read a map written by ``stewart-sweep`` (Parquet), or the shards of one: ``path`` is a
     file, a glob (``"map-*.parquet"``) or a list of files. Returns a :class:`Result` in
@@ -343,7 +368,9 @@ def read_map(path: Any) -> Result:
     the ``Grid`` (``.grid``), the frame and columns, ``.missing`` (pose-id ranges of the grid
     no file holds), and ``to_arrow()``, ``to_pandas()``, ``to_polars()``, ``to_xarray()``.
     The files must belong to one map: the same platform, grid, frame and columns, and no
-    overlapping pose ids (``StewartError`` otherwise, naming the file). Needs pyarrow."""
+    overlapping pose ids (``StewartError`` otherwise, naming the file). Every page's checksum
+    is verified (pyarrow's ``page_checksum_verification``): a damaged file raises
+    ``StewartError`` naming the file, the column and the row group. Needs pyarrow."""
     import glob
     import os
 
@@ -365,7 +392,10 @@ def read_map(path: Any) -> Result:
         try:
             raw = pq.read_metadata(f).metadata or {}
         except (OSError, pa.ArrowInvalid) as e:
-            raise StewartError(f"path: could not read a Parquet file (got {f!r}: {e})") from e
+            with open(f, "rb") as fh:
+                parquet = fh.read(4) == b"PAR1"
+            why = "is damaged: its Parquet footer cannot be read (truncated?)" if parquet else "is not a Parquet file"
+            raise StewartError(f"path: {f!r} {why}: {e}") from e
         md = {k.decode(): v.decode() for k, v in raw.items() if k.startswith(b"stewart_vib.")}
         if "stewart_vib.grid" not in md or "stewart_vib.pose_ids" not in md:
             raise StewartError(f"path: is not a stewart-sweep map, its footer has no stewart_vib.grid (got {f!r})")
@@ -382,7 +412,7 @@ def read_map(path: Any) -> Result:
         (a, b) = _ranges(md["stewart_vib.pose_ids"])[0]
         if covered and a < covered[-1][1]:
             raise StewartError(f"path: {f!r} overlaps another file: pose ids {a}..{b} (the other ends at {covered[-1][1]})")
-        t = pq.read_table(f)
+        t = _read_verified(pq, pa, f)
         if t.num_rows != b - a:
             raise StewartError(f"path: {f!r} has {t.num_rows} rows, its pose ids {a}..{b} say {b - a}")
         tables.append(t)

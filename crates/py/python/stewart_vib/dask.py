@@ -87,10 +87,11 @@ def _sweep_shard(
     dest = shard_path(path, k, n)
     os.makedirs(os.path.dirname(dest), exist_ok=True)
     # written under a hidden name (readers skip names starting with "."), then renamed: a
-    # task that dies leaves no file that looks like a shard; a retried task rewrites it
+    # task that dies leaves no file that looks like a shard; a retried task rewrites it.
+    # Every page carries its CRC-32 (Parquet's page checksum), which our readers verify
     tmp = os.path.join(os.path.dirname(dest), f".part.{uuid.uuid4().hex}.tmp")
     try:
-        pq.write_table(table, tmp, compression=compression)
+        pq.write_table(table, tmp, compression=compression, write_page_checksum=True)
         os.replace(tmp, dest)
     finally:
         if os.path.exists(tmp):
