@@ -89,7 +89,7 @@ rm -rf target/wheels-test
 # crates/py's request each other's), so faer, nalgebra, pulp and gemm are reused here
 "$venv/bin/python" -m maturin build --profile dev --quiet -m crates/py/Cargo.toml -o target/wheels-test
 "$venv/bin/uv" pip install --quiet --python "$venv/bin/python" --reinstall --no-deps target/wheels-test/stewart_vib-*.whl
-(cd crates/py && STEWART_SWEEP_BIN="$root/target/stewart-sweep-default" "$venv/bin/python" -m pytest -q tests)
+(cd crates/py && STEWART_TEST_NO_SKIPS=1 STEWART_SWEEP_BIN="$root/target/stewart-sweep-default" "$venv/bin/python" -m pytest -q tests)
 
 step "a build with pulp's x86-v4 enabled: compiles, and the default build's bits"
 if ! wait "$x86_v4_pid"; then

@@ -122,13 +122,15 @@ def test_summary_errors():
 
 
 # ---- Dask ------------------------------------------------------------------------------------
-
-distributed = pytest.importorskip("distributed")
+# (each test that needs Dask skips without it, through this fixture or on its own: a skip
+# at module level would take the tests above, which need no Dask, with it)
 
 
 @pytest.fixture
 def dask_temp(tmp_path, monkeypatch):
-    """Dask's scratch space in the test's temporary folder (for the workers too)."""
+    """Dask's scratch space in the test's temporary folder (for the workers too); skips
+    without Dask's distributed."""
+    pytest.importorskip("distributed")
     import dask
 
     scratch = tmp_path / "dask-scratch"
@@ -340,6 +342,7 @@ def test_the_readme_dask_example_runs(tmp_path):
     readme = (root / "README.md").read_text()
     code = re.search(r"<!-- dask-example -->\s*```python\n(.*?)```", readme, re.S)
     assert code and code.group(1) == example.read_text(), "the README shows crates/py/examples/dask_map.py as it is"
+    pytest.importorskip("distributed")
     env = {**os.environ, "DASK_TEMPORARY_DIRECTORY": str(tmp_path / "dask-scratch")}
     run = subprocess.run([sys.executable, str(example)], cwd=tmp_path, env=env, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr

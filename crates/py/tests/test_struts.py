@@ -12,6 +12,7 @@ import copy
 import json
 import pickle
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,10 @@ from scipy.spatial.transform import Rotation
 import reference as ref
 import stewart_vib as sv
 
-tomllib = pytest.importorskip("tomllib")
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the wheel supports Python 3.10: the same parser, from PyPI (requirements-test.txt)
+    import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parents[3]
 NANO = ROOT / "examples" / "nano-hexapod.toml"
