@@ -173,8 +173,56 @@ def test_extreme_finite_inputs_never_panic(value):
     general = P.to_dict()
     general["legs"]["damping"] = [value, 1e4, 2e4, 3e4, 4e4, 5e4]
     calls.append(lambda: sv.Platform.from_dict(general).modes(HOME))
-    for call in calls:
+    found = {}
+    for k, call in enumerate(calls):
         try:
-            call()
+            result = call()
         except sv.StewartError:
-            pass
+            continue
+        bad = nan_in(result, "result")
+        if bad:
+            found[k] = bad
+    known = {k: v for k, v in found.items() if (k, value) in KNOWN_NAN}
+    assert found == known, f"NaN with {value}: {found}"
+    if known:
+        pytest.xfail(f"known NaN with {value}, to be fixed: {known}")
+
+
+# Found by this test, not fixed yet (they should give finite values or a StewartError): a
+# user frame whose origin is at ±1e300 or 1e154 m along z gives `overdamping(...).min_eig`
+# NaN (calls 25, 52) and NaN harmonic screws and pitches from `modes` (calls 26, 53);
+# `eigenstiffnesses` of a matrix filled with ±1e300 or 5e-324 gives NaN pitches and screws
+# (call 54).
+KNOWN_NAN = {(k, v) for v in (1e300, -1e300, 1e154) for k in (25, 26, 52, 53)} | {
+    (54, 1e300),
+    (54, -1e300),
+    (54, 5e-324),
+}
+
+
+def nan_in(x, where: str, depth: int = 0) -> list[str]:
+    """Where a result holds NaN: its arrays (masked cells, i.e. nulls, aside), floats, dicts,
+    sequences and public attributes, a few levels deep."""
+    if depth > 4 or x is None or isinstance(x, (str, bytes, bool, int)):
+        return []
+    if isinstance(x, float):
+        return [where] if np.isnan(x) else []
+    if isinstance(x, np.ma.MaskedArray):
+        x = x.compressed()
+    if isinstance(x, np.ndarray):
+        return [where] if x.dtype.kind in "fc" and np.isnan(x).any() else []
+    if isinstance(x, dict):
+        return [w for key, v in x.items() for w in nan_in(v, f"{where}[{key!r}]", depth + 1)]
+    if isinstance(x, (list, tuple)):
+        return [w for i, v in enumerate(x) for w in nan_in(v, f"{where}[{i}]", depth + 1)]
+    out = []
+    for name in dir(x):
+        if name.startswith("_") or name in ("platform",):
+            continue
+        try:
+            v = getattr(x, name)
+        except Exception:  # noqa: BLE001 - a property that refuses (e.g. needs a grid)
+            continue
+        if not callable(v):
+            out += nan_in(v, f"{where}.{name}", depth + 1)
+    return out
