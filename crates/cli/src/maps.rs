@@ -490,23 +490,38 @@ impl Maps {
         Maps::from_files(files)
     }
 
-    /// The files, checked to share the keys [`SHARED_KEYS`] with the first: an error names
-    /// the first file that does not, the key and both values (for the platform, the first
-    /// field that differs). Sorted by pose ids (then path). An input error if there are none.
+    /// The files, checked to share the keys [`SHARED_KEYS`]: for each key, the value most
+    /// files hold (the first file's on a tie) is the map's, and an error names the first file
+    /// (in path order) that holds another, the key and both values (for the platform, the
+    /// first field that differs) — the odd one out, not the file that happens to sort first;
+    /// with two files it names both, since either may be the odd one. Sorted by pose ids
+    /// (then path). An input error if there are none.
     pub(crate) fn from_files(mut files: Vec<MapFile>) -> Result<Maps> {
-        let Some(first) = files.first() else { return Err(input_error("no map files given")) };
-        for f in &files[1..] {
-            for key in SHARED_KEYS {
-                let (a, b) = (first.key(key).unwrap_or_default(), f.key(key).unwrap_or_default());
-                if a != b {
-                    let what = if key == "platform" {
-                        platform_difference(a, b)
-                    } else {
-                        format!("{b:?}, not {a:?} as in {}", quoted(&first.path))
-                    };
-                    bail!("{}: not a shard of the same map: its {METADATA_PREFIX}{key} is {what}", quoted(&f.path));
+        if files.is_empty() {
+            return Err(input_error("no map files given"));
+        }
+        for key in SHARED_KEYS {
+            let values: Vec<&str> = files.iter().map(|f| f.key(key).unwrap_or_default()).collect();
+            let count = |v: &str| values.iter().filter(|&&w| w == v).count();
+            let mut common = values[0];
+            for &v in &values {
+                if count(v) > count(common) {
+                    common = v;
                 }
             }
+            let Some(odd) = values.iter().position(|&v| v != common) else { continue };
+            let (f, b) = (&files[odd], values[odd]);
+            let r = &files[values.iter().position(|&v| v == common).unwrap_or(0)];
+            let what = if key == "platform" {
+                platform_difference(common, b)
+            } else {
+                format!("{b:?}, not {common:?} as in {}", quoted(&r.path))
+            };
+            let others = match files.len() {
+                2 => format!("; with two files the other, {}, may be the odd one", quoted(&r.path)),
+                n => format!("; {} of the {n} files agree with {}", count(common), quoted(&r.path)),
+            };
+            bail!("{}: not a shard of the same map: its {METADATA_PREFIX}{key} is {what}{others}", quoted(&f.path));
         }
         files.sort_by(|a, b| {
             (a.pose_ids.start, a.pose_ids.end, &a.path).cmp(&(b.pose_ids.start, b.pose_ids.end, &b.path))
@@ -942,6 +957,27 @@ pub(crate) mod tests {
             write_map(d, "legs.parquet", &p, GRID, shard(2, 2), &stewart_vib::parse_columns("legs").unwrap(), |_| {});
         let (e, _) = err(Maps::open(&[&a, &legs]));
         assert!(e.contains("stewart_vib.columns is \"pose_id,") && e.contains("k6_n_per_m\", not"), "{e}");
+    }
+
+    #[test]
+    fn the_odd_file_out_is_named_not_the_first() {
+        // a stray file that sorts before the shards: it is named, not the good shard
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let p = Platform::default();
+        let cols = DEFAULT_COLUMNS.to_vec();
+        let mut damped = p.to_file();
+        damped.legs.damping = Some(stewart_vib::PerLeg::One(9.0e4));
+        let other = Platform::from_file(damped).unwrap();
+        let stray = write_map(d, "damped.parquet", &other, GRID, shard(1, 2), &cols, |_| {});
+        let a = write_map(d, "shard-1.parquet", &p, GRID, shard(1, 2), &cols, |_| {});
+        let b = write_map(d, "shard-2.parquet", &p, GRID, shard(2, 2), &cols, |_| {});
+        let (e, _) = err(Maps::open(&[&stray, &a, &b]));
+        assert!(e.starts_with(&format!("{}: not a shard of the same map: ", quoted(&stray))), "{e}");
+        assert!(e.contains("legs.damping[0] is 90000.0, not 80000.0") && e.contains("2 of the 3 files agree"), "{e}");
+        // two files: both named
+        let (e, _) = err(Maps::open(&[&stray, &b]));
+        assert!(e.contains(&quoted(&stray)) && e.contains(&quoted(&b)) && e.contains("may be the odd one"), "{e}");
     }
 
     #[test]
