@@ -176,3 +176,44 @@ fn truncated_maps_are_damaged_not_data() {
         assert!(code == 2 && err.contains("not a Parquet file") && !err.contains("panicked"), "{code} {err}");
     }
 }
+
+#[test]
+fn two_sweeps_to_one_out_leave_one_whole_map() {
+    // Slurm resubmits start a second sweep with the same --out: two real processes at once,
+    // of two different grids, leave exactly one of the two maps, byte for byte, never a mixture
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // (about 10^5 poses each: the two runs overlap for a good part of their time)
+    let grids = ["x=-0.15:0.15:301,y=-0.15:0.15:301,z=0.58", "x=-0.1:0.1:201,y=-0.1:0.1:201,yaw=-5:5:3"];
+    let sweep_to = |grid: &str, out: &Path| {
+        std::process::Command::new(assert_cmd::cargo::cargo_bin!("stewart-sweep"))
+            .args(["--grid", grid, "-q", "--threads", "1", "--out"])
+            .arg(out)
+            .spawn()
+            .unwrap()
+    };
+    let want: Vec<Vec<u8>> = grids
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let out = d.join(format!("ref-{i}.parquet"));
+            assert!(sweep_to(g, &out).wait().unwrap().success());
+            std::fs::read(out).unwrap()
+        })
+        .collect();
+    let out = d.join("map.parquet");
+    for round in 0..4 {
+        let mut a = sweep_to(grids[round % 2], &out);
+        let mut b = sweep_to(grids[1 - round % 2], &out);
+        assert!(a.wait().unwrap().success() && b.wait().unwrap().success(), "round {round}");
+        let got = std::fs::read(&out).unwrap();
+        assert!(got == want[0] || got == want[1], "round {round}: a map that is neither sweep's");
+        let (code, text, err) = run(&["verify", out.to_str().unwrap()]);
+        assert_eq!(code, 0, "round {round}: {text}{err}");
+        // nothing else is left in the folder: no hidden temporary file of either writer
+        let mut names: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        assert_eq!(names, ["map.parquet", "ref-0.parquet", "ref-1.parquet"], "round {round}");
+    }
+}
