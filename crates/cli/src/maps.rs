@@ -38,9 +38,10 @@ use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, UInt64Array};
 use arrow_schema::{DataType, SchemaRef};
 use parquet::arrow::ProjectionMask;
 use parquet::arrow::arrow_reader::{ArrowReaderMetadata, ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
+use rayon::prelude::*;
 use stewart_vib::{Column, ColumnType, FrameChoice, Grid, METADATA_PREFIX, Platform, Shard};
 
-use crate::input_error;
+use crate::{input_error, pages};
 
 /// Rows per record batch at most.
 pub(crate) const BATCH_ROWS: usize = 1 << 16;
@@ -49,7 +50,7 @@ pub(crate) const BATCH_ROWS: usize = 1 << 16;
 pub(crate) const SHARED_KEYS: [&str; 4] = ["platform", "grid", "frame", "columns"];
 
 /// A path as the messages quote it.
-fn quoted(path: &Path) -> String {
+pub(crate) fn quoted(path: &Path) -> String {
     format!("{:?}", path.display().to_string())
 }
 
@@ -145,6 +146,8 @@ pub(crate) struct MapFile {
     pose_ids: Range<u64>,
     columns: Vec<Column>,
     reader: ArrowReaderMetadata,
+    /// What the page check read.
+    checked: pages::Checked,
 }
 
 impl MapFile {
@@ -156,8 +159,15 @@ impl MapFile {
     pub(crate) fn open(path: &Path) -> Result<MapFile> {
         let q = quoted(path);
         let file = File::open(path).map_err(|e| input_error(format!("{q}: could not open the file: {e}")))?;
-        let reader = ArrowReaderMetadata::load(&file, ArrowReaderOptions::new())
-            .map_err(|e| input_error(format!("{q}: not a Parquet file ({e})")))?;
+        let reader = ArrowReaderMetadata::load(&file, ArrowReaderOptions::new()).map_err(|e| {
+            // a file that starts as Parquet does is a damaged one (truncated, say: exit
+            // status 1), anything else is not Parquet at all (the wrong argument: 2)
+            if starts_as_parquet(&file) {
+                anyhow!("{q}: damaged: its Parquet footer cannot be read ({e}); the file is truncated or overwritten")
+            } else {
+                input_error(format!("{q}: not a Parquet file ({e})"))
+            }
+        })?;
         let keys: Vec<(String, String)> = reader
             .metadata()
             .file_metadata()
@@ -172,6 +182,7 @@ impl MapFile {
                 "{q}: not a map of stewart-vib (its footer has no {METADATA_PREFIX}* keys)"
             )));
         }
+        let checked = pages::verify(&file, reader.metadata()).map_err(|d| anyhow!("{q}: damaged: {d}"))?;
         let get = |key: &str| -> Result<&str> {
             keys.iter().find(|(k, _)| k.strip_prefix(METADATA_PREFIX) == Some(key)).map(|(_, v)| v.as_str()).ok_or_else(
                 || {
@@ -246,7 +257,12 @@ impl MapFile {
                 pose_ids.end - pose_ids.start
             )));
         }
-        Ok(MapFile { path: path.to_owned(), keys, platform, grid, frame, shard, pose_ids, columns, reader })
+        Ok(MapFile { path: path.to_owned(), keys, platform, grid, frame, shard, pose_ids, columns, reader, checked })
+    }
+
+    /// The pages checked when it was opened, and its row groups.
+    pub(crate) fn checked(&self) -> (pages::Checked, usize) {
+        (self.checked, self.reader.metadata().num_row_groups())
     }
 
     /// The path.
@@ -319,6 +335,13 @@ impl MapFile {
             .with_context(|| format!("{}: could not read the rows", quoted(&self.path)))?;
         Ok(FileBatches { file: self, reader, next_id: self.pose_ids.start })
     }
+}
+
+/// Whether `file` starts with Parquet's magic `PAR1`.
+fn starts_as_parquet(mut file: &File) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut magic = [0; 4];
+    file.seek(SeekFrom::Start(0)).is_ok() && file.read_exact(&mut magic).is_ok() && magic == *b"PAR1"
 }
 
 /// `LO..HI` with `LO <= HI`.
@@ -460,27 +483,45 @@ impl Maps {
     /// ([`Maps::from_files`]).
     pub(crate) fn open<S: AsRef<OsStr>>(args: &[S]) -> Result<Maps> {
         let paths = expand(args)?;
-        let files = paths.iter().map(|p| MapFile::open(p)).collect::<Result<Vec<_>>>()?;
+        // in parallel (each file's pages are checked as it opens), the first error in
+        // path order reported
+        let opened: Vec<Result<MapFile>> = paths.par_iter().map(|p| MapFile::open(p)).collect();
+        let files = opened.into_iter().collect::<Result<Vec<_>>>()?;
         Maps::from_files(files)
     }
 
-    /// The files, checked to share the keys [`SHARED_KEYS`] with the first: an error names
-    /// the first file that does not, the key and both values (for the platform, the first
-    /// field that differs). Sorted by pose ids (then path). An input error if there are none.
+    /// The files, checked to share the keys [`SHARED_KEYS`]: for each key, the value most
+    /// files hold (the first file's on a tie) is the map's, and an error names the first file
+    /// (in path order) that holds another, the key and both values (for the platform, the
+    /// first field that differs) — the odd one out, not the file that happens to sort first;
+    /// with two files it names both, since either may be the odd one. Sorted by pose ids
+    /// (then path). An input error if there are none.
     pub(crate) fn from_files(mut files: Vec<MapFile>) -> Result<Maps> {
-        let Some(first) = files.first() else { return Err(input_error("no map files given")) };
-        for f in &files[1..] {
-            for key in SHARED_KEYS {
-                let (a, b) = (first.key(key).unwrap_or_default(), f.key(key).unwrap_or_default());
-                if a != b {
-                    let what = if key == "platform" {
-                        platform_difference(a, b)
-                    } else {
-                        format!("{b:?}, not {a:?} as in {}", quoted(&first.path))
-                    };
-                    bail!("{}: not a shard of the same map: its {METADATA_PREFIX}{key} is {what}", quoted(&f.path));
+        if files.is_empty() {
+            return Err(input_error("no map files given"));
+        }
+        for key in SHARED_KEYS {
+            let values: Vec<&str> = files.iter().map(|f| f.key(key).unwrap_or_default()).collect();
+            let count = |v: &str| values.iter().filter(|&&w| w == v).count();
+            let mut common = values[0];
+            for &v in &values {
+                if count(v) > count(common) {
+                    common = v;
                 }
             }
+            let Some(odd) = values.iter().position(|&v| v != common) else { continue };
+            let (f, b) = (&files[odd], values[odd]);
+            let r = &files[values.iter().position(|&v| v == common).unwrap_or(0)];
+            let what = if key == "platform" {
+                platform_difference(common, b)
+            } else {
+                format!("{b:?}, not {common:?} as in {}", quoted(&r.path))
+            };
+            let others = match files.len() {
+                2 => format!("; with two files the other, {}, may be the odd one", quoted(&r.path)),
+                n => format!("; {} of the {n} files agree with {}", count(common), quoted(&r.path)),
+            };
+            bail!("{}: not a shard of the same map: its {METADATA_PREFIX}{key} is {what}{others}", quoted(&f.path));
         }
         files.sort_by(|a, b| {
             (a.pose_ids.start, a.pose_ids.end, &a.path).cmp(&(b.pose_ids.start, b.pose_ids.end, &b.path))
@@ -916,6 +957,27 @@ pub(crate) mod tests {
             write_map(d, "legs.parquet", &p, GRID, shard(2, 2), &stewart_vib::parse_columns("legs").unwrap(), |_| {});
         let (e, _) = err(Maps::open(&[&a, &legs]));
         assert!(e.contains("stewart_vib.columns is \"pose_id,") && e.contains("k6_n_per_m\", not"), "{e}");
+    }
+
+    #[test]
+    fn the_odd_file_out_is_named_not_the_first() {
+        // a stray file that sorts before the shards: it is named, not the good shard
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let p = Platform::default();
+        let cols = DEFAULT_COLUMNS.to_vec();
+        let mut damped = p.to_file();
+        damped.legs.damping = Some(stewart_vib::PerLeg::One(9.0e4));
+        let other = Platform::from_file(damped).unwrap();
+        let stray = write_map(d, "damped.parquet", &other, GRID, shard(1, 2), &cols, |_| {});
+        let a = write_map(d, "shard-1.parquet", &p, GRID, shard(1, 2), &cols, |_| {});
+        let b = write_map(d, "shard-2.parquet", &p, GRID, shard(2, 2), &cols, |_| {});
+        let (e, _) = err(Maps::open(&[&stray, &a, &b]));
+        assert!(e.starts_with(&format!("{}: not a shard of the same map: ", quoted(&stray))), "{e}");
+        assert!(e.contains("legs.damping[0] is 90000.0, not 80000.0") && e.contains("2 of the 3 files agree"), "{e}");
+        // two files: both named
+        let (e, _) = err(Maps::open(&[&stray, &b]));
+        assert!(e.contains(&quoted(&stray)) && e.contains(&quoted(&b)) && e.contains("may be the odd one"), "{e}");
     }
 
     #[test]
