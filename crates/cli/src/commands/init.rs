@@ -144,6 +144,8 @@ damping = {}       # delta, N s/m, >= 0 (here xi = delta/k = {} s)
 # xi = 4.0e-3          # instead of damping: delta_i = xi * k_i at every pose, s
 {}  # m, optional: shortest allowed leg (poses outside the stroke are unreachable)
 {}  # m, optional: longest allowed leg
+# force_max = 5.0e4    # N, optional, one number or six: the largest axial force an actuator holds
+                       # (either sign); with [load], a pose whose leg forces exceed it is not reachable
 
 # Optional: massive legs, two rigid bodies on each leg's axis (massless without this).
 # `lower` turns with the leg about the base joint (a cylinder's housing), `upper` moves
@@ -183,6 +185,18 @@ damping = {}       # delta, N s/m, >= 0 (here xi = delta/k = {} s)
 [home]
 position = {}   # x, y, z of the platform frame origin in the base frame, m
 rpy_deg = {}    # roll, pitch, yaw, degrees: R = Rz(yaw)·Ry(pitch)·Rx(roll)
+
+# Optional: a constant load (unloaded without this). The actuators hold the commanded leg
+# lengths, so every pose is the equilibrium; each leg carries the axial force that holds the
+# load (the load columns), and the load adds a geometric stiffness to K, which may make a
+# pose unstable (the platform buckles). Joints stay at their rest angles; D is unchanged.
+# [load]
+# gravity = [0.0, 0.0, -9.81]   # m/s², base frame: on the payload and on the legs' bodies
+# force = [0.0, 0.0, 0.0]       # N, base frame, constant in size and direction (a cutting force)
+# point = [0.0, 0.0, 0.0]       # m, platform frame: where `force` acts (default: the payload's centre of mass)
+# torque = [0.0, 0.0, 0.0]      # N m: must be zero. A constant torque in the base frame is not a
+#                               # conservative load (its stiffness is skew, K would not be symmetric):
+#                               # give a moment as `force` at a `point` off the centre of mass
 ",
         point(h.position),
         point(h.rpy_deg)
@@ -266,5 +280,21 @@ mod tests {
             .join("\n");
         let p = Platform::from_toml_str(&xi).unwrap_or_else(|e| panic!("{e}\n{xi}"));
         assert_eq!(p.legs().xi(), Some(4.0e-3));
+        let force_max: String = text
+            .lines()
+            .map(|l| if l.starts_with("# force_max = ") { &l[2..] } else { l })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let p = Platform::from_toml_str(&force_max).unwrap_or_else(|e| panic!("{e}\n{force_max}"));
+        assert_eq!(p.legs().force_max(), Some(&[5.0e4; 6]));
+        let load = uncomment(&text, "# [load]", "torque");
+        let p = Platform::from_toml_str(&load).unwrap_or_else(|e| panic!("{e}\n{load}"));
+        let l = p.load().expect("the [load] table");
+        assert_eq!(
+            (l.gravity(), l.force(), l.point()),
+            (stewart_vib::Vec3::new(0.0, 0.0, -9.81), stewart_vib::Vec3::zeros(), Some(stewart_vib::Vec3::zeros()))
+        );
+        // the torque's explanation is comment lines of its own, not part of the table
+        assert!(load.contains("\ntorque = [0.0, 0.0, 0.0]"), "{load}");
     }
 }

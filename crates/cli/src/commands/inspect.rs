@@ -69,14 +69,17 @@ fn eigenstiffness_json(m: &Mat6) -> Result<Json> {
 /// number) are `null`, as JSON has no infinity; `translation` flags the infinite pitches.
 pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &Analysis) -> Result<Json> {
     let xi = platform.proportional_xi();
-    let freqs = a.modes.frequencies_hz();
+    let unstable = a.stable == Some(false);
+    // at an unstable pose no mode has a frequency or a damping ratio: null, as in the sweep
+    let freqs: Vec<Option<f64>> = a.modes.frequencies_hz().iter().map(|&f| (!unstable).then_some(f)).collect();
+    let zetas: Vec<Option<f64>> = a.damped.damping_ratios.iter().map(|&z| (!unstable).then_some(z)).collect();
     let screws: Vec<Json> = (0..6)
         .map(|i| {
             let s = a.modes.screws.column(i).into_owned();
             let ax = screw_axis(&s);
             json!({
                 "frequency_hz": freqs[i],
-                "damping_ratio": a.damped.damping_ratios[i],
+                "damping_ratio": zetas[i],
                 "screw": s.iter().copied().collect::<Vec<f64>>(),
                 "direction": ax.map(|x| x.direction.iter().copied().collect::<Vec<f64>>()),
                 "point_m": ax.map(|x| x.point.iter().copied().collect::<Vec<f64>>()),
@@ -104,10 +107,10 @@ pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: 
         "stiffness": matrix_json(&a.stiffness),
         "damping": matrix_json(&a.damping),
         "inertia": matrix_json(&a.inertia),
-        "frequencies_hz": freqs.to_vec(),
+        "frequencies_hz": freqs,
         "harmonic_screws": screws,
         "eigenvalues": a.damped.eigenvalues.iter().map(complex_json).collect::<Vec<_>>(),
-        "damping_ratios": a.damped.damping_ratios.to_vec(),
+        "damping_ratios": zetas,
         "decay_min_per_s": a.damped.decay_min_per_s,
         "xi_s": xi,
         "min_eig": a.overdamping.min_eig,
@@ -119,7 +122,22 @@ pub(crate) fn to_json(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: 
         "leg_damping_n_s_per_m": a.leg_damping.to_vec(),
         "eigenstiffnesses_stiffness": eigenstiffness_json(&a.stiffness)?,
         "eigenstiffnesses_overdamping": od,
+        "stable": a.stable,
+        "leg_forces_n": a.leg_forces.map(|f| f.to_vec()),
+        "leg_force_max_n": platform.legs().force_max().map(|f| f.to_vec()),
+        "overloaded": a.overloaded,
+        "geometric_stiffness": a.geometric_stiffness.as_ref().map(matrix_json),
+        "divergence_rates_per_s": unstable.then(|| divergence_rates(a)),
     }))
+}
+
+/// The positive real eigenvalues `λ` of an unstable pose, descending, 1/s: the rates at
+/// which it diverges (with `N ≻ 0` and `D ⪰ 0` an eigenvalue off the real axis has
+/// `Re λ ≤ 0`, so the ones on the right are real).
+fn divergence_rates(a: &Analysis) -> Vec<f64> {
+    let mut r: Vec<f64> = a.damped.eigenvalues.iter().filter(|l| l.im == 0.0 && l.re > 0.0).map(|l| l.re).collect();
+    r.sort_by(|x, y| y.total_cmp(x));
+    r
 }
 
 /// Where the frame of an analysis is.
@@ -190,16 +208,37 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
         a.condition_number,
         if a.singular { "YES" } else { "no" }
     );
+    let unstable = a.stable == Some(false);
+    if let Some(load) = platform.load() {
+        write_load(&mut s, platform, load, a);
+    }
 
     write_matrix(&mut s, "stiffness K", &a.stiffness, ["N m/rad", "N/rad", "N/m"]);
     s.push('\n');
+    if let Some(kg) = &a.geometric_stiffness {
+        write_matrix(
+            &mut s,
+            "geometric stiffness K_g (the load's part of K, included above)",
+            kg,
+            ["N m/rad", "N/rad", "N/m"],
+        );
+        s.push('\n');
+    }
     write_matrix(&mut s, "damping D", &a.damping, ["N m s/rad", "N s/rad", "N s/m"]);
     s.push('\n');
     write_matrix(&mut s, "inertia N", &a.inertia, ["kg m^2", "kg m", "kg"]);
     s.push('\n');
 
     let freqs = a.modes.frequencies_hz();
-    let _ = writeln!(s, "harmonic screws (K s = mu^2 N s), ascending; axis in the frame above");
+    if unstable {
+        let _ = writeln!(
+            s,
+            "harmonic screws (K s = mu^2 N s), ascending; axis in the frame above; the pose is UNSTABLE: \
+             mu^2 < 0 on a screw along which it buckles, no frequency or damping ratio"
+        );
+    } else {
+        let _ = writeln!(s, "harmonic screws (K s = mu^2 N s), ascending; axis in the frame above");
+    }
     for i in 0..6 {
         let sc = a.modes.screws.column(i).into_owned();
         let axis = match screw_axis(&sc) {
@@ -213,7 +252,14 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
             ),
             None => "zero screw".to_owned(),
         };
-        let _ = writeln!(s, "  {}  f {:>10.4} Hz  zeta {:>8.4}  {axis}", i + 1, freqs[i], a.damped.damping_ratios[i]);
+        if unstable {
+            // s^T N s = 1, so s^T K s is the screw's mu^2, not clamped at 0
+            let mu2 = (sc.transpose() * a.stiffness * sc)[(0, 0)];
+            let _ = writeln!(s, "  {}  mu^2 {mu2:>+12.5e} (rad/s)^2  {axis}", i + 1);
+        } else {
+            let _ =
+                writeln!(s, "  {}  f {:>10.4} Hz  zeta {:>8.4}  {axis}", i + 1, freqs[i], a.damped.damping_ratios[i]);
+        }
     }
     s.push('\n');
 
@@ -221,17 +267,49 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
     for (i, l) in a.damped.eigenvalues.iter().enumerate() {
         let _ = writeln!(s, "  {:>2}  {}", i + 1, fmt_eig(l));
     }
-    let _ = writeln!(s, "  slowest decay rate {:.6e} 1/s\n", a.damped.decay_min_per_s);
+    if unstable {
+        let rates = divergence_rates(a).iter().map(|r| format!("{r:.6e}")).collect::<Vec<_>>().join(", ");
+        let _ = writeln!(
+            s,
+            "  UNSTABLE: positive real eigenvalue {rates} 1/s (the divergence rate; slowest decay rate {:.6e} 1/s)\n",
+            a.damped.decay_min_per_s
+        );
+    } else {
+        let _ = writeln!(s, "  slowest decay rate {:.6e} 1/s\n", a.damped.decay_min_per_s);
+    }
 
     let od = &a.overdamping;
+    let loaded = platform.load().is_some_and(|l| !l.is_zero());
     let _ = writeln!(s, "over-damping");
-    match xi {
-        Some(xi) => {
+    match (xi, platform.elastic_xi()) {
+        (Some(xi), _) => {
             let _ = writeln!(s, "  damping proportional to stiffness: xi = delta/k = {xi:.6e} s");
         }
-        None => {
+        (None, Some(xi)) if loaded => {
+            let _ = writeln!(
+                s,
+                "  loaded: K = K_elastic + K_g and D = xi K_elastic (xi = delta/k = {xi:.6e} s on every spring), \
+                 so D is not xi K: Duffin's condition (min_eig: n/a)"
+            );
+        }
+        (None, _) if loaded => {
+            let _ = writeln!(
+                s,
+                "  loaded, damping not proportional to the springs: Duffin's condition (min_eig, margin: n/a)"
+            );
+        }
+        (None, _) => {
             let _ = writeln!(s, "  damping not proportional to stiffness: Duffin's condition (min_eig, margin: n/a)");
         }
+    }
+    if unstable {
+        let _ = writeln!(
+            s,
+            "  the pose is unstable: no damping over-damps it (margin, xi_req, damping_scale_req: n/a)\n  verdict \
+             UNSTABLE (diverges under the load)\n"
+        );
+        write_eigenstiffnesses(&mut s, "stiffness K", &a.stiffness)?;
+        return Ok(s);
     }
     if let Some(m) = od.min_eig {
         let _ = writeln!(
@@ -240,9 +318,20 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
         );
     }
     if let Some(m) = od.margin {
-        let _ = writeln!(s, "  margin  {m:.6}  (xi^2 mu_min^2 - 4: dimensionless, > 0 iff over-damped)");
+        if loaded {
+            let _ = writeln!(s, "  margin  {m:.6}  (4 (xi^2/xi_req^2 - 1): dimensionless, > 0 iff over-damped)");
+        } else {
+            let _ = writeln!(s, "  margin  {m:.6}  (xi^2 mu_min^2 - 4: dimensionless, > 0 iff over-damped)");
+        }
     }
     match od.xi_req_s {
+        Some(x) if loaded => {
+            let _ = writeln!(
+                s,
+                "  xi_req  {x:.6e} s  (the least xi such that dampers xi*k on every spring, legs and joints, \
+                 over-damp this loaded pose)"
+            );
+        }
         Some(x) => {
             let _ = writeln!(s, "  xi_req  {x:.6e} s  (2/mu_min: the least xi = delta/k that over-damps this pose)");
         }
@@ -269,6 +358,55 @@ pub(crate) fn report(platform: &Platform, c: &[f64; 6], frame: FrameChoice, a: &
         write_eigenstiffnesses(&mut s, "xi^2 K - 4N", &overdamping_matrix(&a.stiffness, &a.inertia, xi))?;
     }
     Ok(s)
+}
+
+/// The load and what it asks of the legs: each leg's force, its use of `legs.force_max`,
+/// `stable`.
+fn write_load(s: &mut String, platform: &Platform, load: &stewart_vib::Load, a: &Analysis) {
+    let (g, f) = (load.gravity(), load.force());
+    let at = load.point().map_or_else(
+        || "the payload's centre of mass".to_owned(),
+        |p| format!("({}, {}, {}) m in the platform frame", p.x, p.y, p.z),
+    );
+    let _ = writeln!(
+        s,
+        "load     gravity ({}, {}, {}) m/s^2 and force ({}, {}, {}) N (base frame), the force at {at}",
+        g.x, g.y, g.z, f.x, f.y, f.z
+    );
+    let limits = platform.legs().force_max();
+    match &a.leg_forces {
+        Some(t) => {
+            let _ = writeln!(s, "leg forces (N, compression positive: the leg pushes the platform)");
+            for i in 0..6 {
+                let usage = limits.map_or_else(String::new, |m| {
+                    format!(
+                        "  {:>6.1} % of force_max {:.4e} N{}",
+                        100.0 * t[i].abs() / m[i],
+                        m[i],
+                        if t[i].abs() > m[i] { "  OVERLOADED" } else { "" }
+                    )
+                });
+                let _ = writeln!(s, "  leg {}  {:>+12.5e} N{usage}", i + 1, t[i]);
+            }
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "leg forces none: the legs cannot hold the load at this pose (their wrenches do not span six dimensions)"
+            );
+        }
+    }
+    if a.overloaded {
+        let _ = writeln!(s, "overloaded YES: a leg needs more than its force_max (the pose is not reachable)");
+    }
+    let _ = writeln!(
+        s,
+        "stable   {}\n",
+        match a.stable {
+            Some(true) => "yes (the loaded K is positive definite)",
+            _ => "NO: the loaded K is not positive definite, the platform buckles under the load at this pose",
+        }
+    );
 }
 
 fn write_eigenstiffnesses(s: &mut String, what: &str, m: &Mat6) -> Result<()> {
