@@ -34,6 +34,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyActuator>()?;
     m.add_class::<model::PyJoints>()?;
     m.add_class::<model::PyJoint>()?;
+    m.add_class::<model::PyLoad>()?;
     m.add_class::<results::PyModes>()?;
     m.add_class::<results::PyOverdamping>()?;
     m.add_class::<results::PyEigenstiffnesses>()?;

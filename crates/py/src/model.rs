@@ -5,7 +5,7 @@
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use stewart_vib::{Actuator, Joint, Joints, LegBody, LegMass, Legs, Payload, Pose};
+use stewart_vib::{Actuator, Joint, Joints, LegBody, LegMass, Legs, Load, Payload, Pose};
 
 use crate::convert::{OrRaise, frame_out, mat3_out, pose_arg_array, py_opt, vec_out};
 
@@ -197,6 +197,12 @@ impl PyLegs {
     fn actuator(&self) -> Option<PyActuator> {
         self.0.actuator().map(|a| PyActuator(*a))
     }
+    /// The largest axial force each actuator holds, N, either sign, shape (6,)
+    /// (``legs.force_max``), or None (no limit).
+    #[getter]
+    fn force_max<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.force_max().map(|f| vec_out(py, f))
+    }
     /// Shortest allowed leg length, m, or None.
     #[getter]
     fn length_min(&self) -> Option<f64> {
@@ -331,6 +337,45 @@ impl PyActuator {
             self.0.areas(),
             self.0.dead_volumes(),
             py_opt(self.0.series_stiffness())
+        )
+    }
+}
+
+/// The constant load a platform carries (``[load]``, read-only): ``gravity`` on every body,
+/// ``force`` at ``point``.
+#[pyclass(name = "Load", module = "stewart_vib", frozen)]
+pub struct PyLoad(pub(crate) Load);
+
+#[pymethods]
+impl PyLoad {
+    /// Gravity's acceleration, m/s², base frame, shape (3,): on the payload at its centre
+    /// of mass and on the legs' bodies at theirs.
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.gravity().as_slice())
+    }
+    /// The constant force, N, base frame, shape (3,).
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.0.force().as_slice())
+    }
+    /// Where ``force`` acts, m, platform frame, shape (3,); None: the payload's centre of
+    /// mass.
+    #[getter]
+    fn point<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.point().map(|p| vec_out(py, p.as_slice()))
+    }
+    /// No gravity and no force: the unloaded model exactly.
+    #[getter]
+    fn is_zero(&self) -> bool {
+        self.0.is_zero()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Load(gravity={:?}, force={:?}, point={})",
+            self.0.gravity().as_slice(),
+            self.0.force().as_slice(),
+            self.0.point().map_or_else(|| "None".to_owned(), |p| format!("{:?}", p.as_slice()))
         )
     }
 }

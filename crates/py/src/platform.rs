@@ -11,7 +11,7 @@ use crate::convert::{
     OrRaise, fixed_array, frame_arg, frame_out, guarded, invalid, mat6_out, per_leg_arg, points_out, pose_arg,
     pose_arg_array, py_opt, threads_arg, to_json_value, type_name, vec_out, wrong_type,
 };
-use crate::model::{PyJoints, PyLegs, PyPayload, PyPose};
+use crate::model::{PyJoints, PyLegs, PyLoad, PyPayload, PyPose};
 use crate::results::{Origin, PyAnalysis, PyModes, PyOverdamping};
 use crate::table;
 
@@ -232,6 +232,11 @@ impl PyPlatform {
         PyJoints(*self.inner.joints())
     }
     /// The home pose (unnamed grid axes stay here).
+    /// The constant load it carries (``[load]``), or None (unloaded).
+    #[getter]
+    fn load(&self) -> Option<PyLoad> {
+        self.inner.load().map(|l| PyLoad(*l))
+    }
     #[getter]
     fn home(&self) -> PyPose {
         PyPose::from_core(*self.inner.home())
@@ -253,6 +258,19 @@ impl PyPlatform {
     fn leg_lengths<'py>(&self, py: Python<'py>, pose: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let pose = pose_arg(pose)?;
         Ok(vec_out(py, &self.inner.legs_at(&pose).lengths))
+    }
+
+    /// Each leg's axial force at a pose, N, compression positive (the leg pushes the
+    /// platform), shape (6,): what the actuators carry to hold the ``[load]``; None without
+    /// a load. Raises StewartError where the legs cannot hold it (a singular pose).
+    fn leg_forces<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let pose = pose_arg(pose)?;
+        let forces = guarded("leg_forces", || self.inner.leg_forces(&pose))?;
+        Ok(forces.map(|f| vec_out(py, &f)))
     }
 
     /// Whether every leg is inside its stroke at a pose.

@@ -315,6 +315,29 @@ impl PyAnalysis {
     fn damping_scale_req(&self) -> PyResult<Option<f64>> {
         guarded("damping_scale_req", || self.0.damping_scale_req())
     }
+    /// With ``[load]``: whether the loaded ``K`` is positive definite (False where the
+    /// platform buckles, or where the legs cannot hold the load); None without a load.
+    #[getter]
+    fn stable(&self) -> Option<bool> {
+        self.0.stable
+    }
+    /// With ``[load]``: each leg's axial force, N, compression positive, shape (6,); None
+    /// without a load or where the legs cannot hold it.
+    #[getter]
+    fn leg_forces<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.0.leg_forces.as_ref().map(|f| vec_out(py, f))
+    }
+    /// With ``[load]``: the geometric stiffness ``K_g`` the load adds to ``stiffness``, in the
+    /// frame, shape (6, 6); None without a load or where the legs cannot hold it.
+    #[getter]
+    fn geometric_stiffness<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.0.geometric_stiffness.as_ref().map(|m| mat6_out(py, m))
+    }
+    /// A leg force beyond its ``legs.force_max``: then ``reachable`` is False.
+    #[getter]
+    fn overloaded(&self) -> bool {
+        self.0.overloaded
+    }
     #[getter]
     fn modes(&self, py: Python<'_>) -> PyModes {
         PyModes::from_analysis(&self.0, self.1.clone_ref(py))

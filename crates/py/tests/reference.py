@@ -212,3 +212,76 @@ def match(actual: np.ndarray, expected: np.ndarray) -> np.ndarray:
     out = np.empty_like(np.asarray(actual))
     out[rows] = np.asarray(actual)[cols]
     return out
+
+
+def load_wrench(m: Model, pose, gravity, force, point=None, leg_mass=None) -> np.ndarray:
+    """G = Σ_j (x_j × f_j; f_j), base frame: the payload's weight at its centre of mass, `force`
+    at `point` (platform frame; None: the centre of mass) and, with `leg_mass` = (m1, r1, m2, r2)
+    (each (6,): the lower body's mass and distance from the base joint, the upper body's from the
+    platform joint), each leg's weight carried by its platform joint b_i:
+    f_i = m2 g + α_i (I − u uᵀ) g / L, α_i = m1 r1 − m2 r2 (from the bodies' potential
+    −m2 g·(b − r2 u) − m1 g·(a + r1 u), whose gradient in b is f_i)."""
+    g, f = np.asarray(gravity, float), np.asarray(force, float)
+    p, r = np.asarray(pose[:3], float), rotation(pose)
+    c = p + r @ m.com
+    x_f = p + r @ (m.com if point is None else np.asarray(point, float))
+    wrench = np.concatenate([np.cross(c, m.mass * g) + np.cross(x_f, f), m.mass * g + f])
+    if leg_mass is not None:
+        m1, r1, m2, r2 = (np.asarray(v, float) for v in leg_mass)
+        b = platform_joints_base(m, pose)
+        for i in range(6):
+            d = b[i] - m.a[i]
+            length = np.linalg.norm(d)
+            u = d / length
+            alpha = m1[i] * r1[i] - m2[i] * r2[i]
+            fi = m2[i] * g + alpha * (g - u * (u @ g)) / length
+            wrench += np.concatenate([np.cross(b[i], fi), fi])
+    return wrench
+
+
+def leg_forces(m: Model, pose, gravity, force, point=None, leg_mass=None) -> np.ndarray:
+    """The springs' forces T (compression positive: leg i pushes the platform along u_i) that
+    balance the load: Σ T_i w_i + G = 0, T = −W⁻¹ G."""
+    return -np.linalg.solve(leg_wrenches(m, pose), load_wrench(m, pose, gravity, force, point, leg_mass))
+
+
+def rodrigues(theta) -> np.ndarray:
+    """exp([θ]×)."""
+    t = np.linalg.norm(theta)
+    if t == 0.0:
+        return np.eye(3)
+    k = skew(np.asarray(theta) / t)
+    return np.eye(3) + math.sin(t) * k + (1.0 - math.cos(t)) * (k @ k)
+
+
+def loaded_potential_hessian(m: Model, pose, gravity, force, point=None, h=1e-6) -> np.ndarray:
+    """The Hessian of the total potential of a loaded platform with massless legs at `pose`, by
+    central differences in the chart s = (θ; t) ↦ the platform moved by x ↦ exp([θ]×) x + t
+    (base frame): the springs ½ k (L − L₀)² with the rest lengths L₀ = L + T/k that make the pose
+    the equilibrium, the payload's weight −m g·c and the dead force −f·x_f. Base frame, (ω; v)."""
+    g, f = np.asarray(gravity, float), np.asarray(force, float)
+    t_legs = leg_forces(m, pose, gravity, force, point)
+    p0, r0 = np.asarray(pose[:3], float), rotation(pose)
+    b0 = p0 + m.b @ r0.T
+    c0 = p0 + r0 @ m.com
+    xf0 = p0 + r0 @ (m.com if point is None else np.asarray(point, float))
+    l0 = np.linalg.norm(b0 - m.a, axis=1)
+    rest = l0 + t_legs / m.k
+
+    def potential(s):
+        rot, t = rodrigues(s[:3]), s[3:]
+        b = b0 @ rot.T + t
+        lengths = np.linalg.norm(b - m.a, axis=1)
+        # the load's terms as differences from the pose, to keep their large constants out
+        dc = (c0 @ rot.T + t) - c0
+        dxf = (xf0 @ rot.T + t) - xf0
+        return 0.5 * np.sum(m.k * (lengths - rest) ** 2) - m.mass * (g @ dc) - f @ dxf
+
+    hess = np.zeros((6, 6))
+    for i in range(6):
+        for j in range(6):
+            e_i, e_j = np.eye(6)[i] * h, np.eye(6)[j] * h
+            hess[i, j] = (
+                potential(e_i + e_j) - potential(e_i - e_j) - potential(-e_i + e_j) + potential(-e_i - e_j)
+            ) / (4.0 * h * h)
+    return 0.5 * (hess + hess.T)

@@ -105,6 +105,9 @@ class Legs:
     def actuator(self) -> Actuator | None:
         """The cylinder that makes ``k(L)``, or None."""
     @property
+    def force_max(self) -> FloatArray | None:
+        """The largest axial force each actuator holds, N, either sign, shape (6,), or None."""
+    @property
     def length_min(self) -> float | None: ...
     @property
     def length_max(self) -> float | None: ...
@@ -180,6 +183,22 @@ class Joint:
         """``c_θ`` per leg, N m s/rad, shape (6,)."""
     @property
     def is_free(self) -> bool: ...
+
+@final
+class Load:
+    """The constant load a platform carries (``[load]``, read-only)."""
+
+    @property
+    def gravity(self) -> FloatArray:
+        """m/s², base frame, shape (3,): on the payload and on the legs' bodies."""
+    @property
+    def force(self) -> FloatArray:
+        """N, base frame, shape (3,), constant in size and direction."""
+    @property
+    def point(self) -> FloatArray | None:
+        """Where ``force`` acts, m, platform frame, shape (3,); None: the payload's centre of mass."""
+    @property
+    def is_zero(self) -> bool: ...
 
 @final
 class Modes:
@@ -328,6 +347,18 @@ class Analysis:
     def damping_scale_req(self) -> float | None:
         """As ``Overdamping.damping_scale_req``."""
     @property
+    def stable(self) -> bool | None:
+        """With ``[load]``: the loaded ``K`` positive definite; None without a load."""
+    @property
+    def leg_forces(self) -> FloatArray | None:
+        """With ``[load]``: leg forces, N, compression positive, shape (6,); else None."""
+    @property
+    def geometric_stiffness(self) -> FloatArray | None:
+        """With ``[load]``: ``K_g``, the load's part of ``stiffness``, in the frame, shape (6, 6)."""
+    @property
+    def overloaded(self) -> bool:
+        """A leg force beyond its ``legs.force_max`` (then ``reachable`` is False)."""
+    @property
     def modes(self) -> Modes: ...
     @property
     def overdamping(self) -> Overdamping: ...
@@ -383,6 +414,9 @@ class Platform:
     @property
     def joints(self) -> Joints: ...
     @property
+    def load(self) -> Load | None:
+        """The constant load (``[load]``), or None."""
+    @property
     def home(self) -> Pose: ...
     @property
     def proportional_xi(self) -> float | None:
@@ -397,6 +431,8 @@ class Platform:
     def leg_damping(self, pose: PoseLike, *, check_stroke: bool = True) -> FloatArray:
         """``δᵢ`` at the pose (``ξ·kᵢ`` with ``legs.xi``), N s/m, shape (6,)."""
     def reachable(self, pose: PoseLike) -> bool: ...
+    def leg_forces(self, pose: PoseLike) -> FloatArray | None:
+        """Leg forces holding the ``[load]``, N, compression positive, shape (6,); None without a load."""
     def leg_wrenches(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
         """Columns ``(aᵢ×uᵢ; uᵢ)`` in ``frame``, shape (6, 6)."""
     def stiffness(self, pose: PoseLike, frame: FrameLike | None = None, *, check_stroke: bool = True) -> FloatArray:
