@@ -15,9 +15,14 @@ type ExtremeState = Option<(f64, u64, [f64; 6])>;
 /// The legs' part of the pickled state: [`DampingBasis`]'s fields.
 type BasisState = (Option<[f64; 6]>, Option<[f64; 6]>, Option<f64>, Option<f64>);
 
+/// The loaded platform's part of the pickled state: loaded, unstable, first unstable pose,
+/// overloaded, the largest leg force.
+type LoadState = (bool, u64, Option<(u64, [f64; 6])>, u64, ExtremeState);
+
 /// The pickled state: counts, first singular pose, the three extremes (margin, ξ required,
-/// design factor), the legs' damping basis.
-type State = ((u64, u64, u64, u64), Option<(u64, [f64; 6])>, (ExtremeState, ExtremeState, ExtremeState), BasisState);
+/// design factor), the legs' damping basis, the load's counts.
+type State =
+    ((u64, u64, u64, u64), Option<(u64, [f64; 6])>, (ExtremeState, ExtremeState, ExtremeState), BasisState, LoadState);
 
 /// The summary of a sweep (or of its shards, merged): counts of reachable, over-damped and
 /// singular poses, the pose of smallest margin, the pose that needs the most damping and
@@ -57,7 +62,8 @@ impl PySummary {
     /// (False, NaN); rows in pose-id order.
     #[staticmethod]
     #[pyo3(signature = (
-        platform, pose_id, coordinates, reachable, singular, overdamped, margin, xi_req_s, damping_scale_req = None
+        platform, pose_id, coordinates, reachable, singular, overdamped, margin, xi_req_s, damping_scale_req = None,
+        stable = None, overloaded = None, leg_forces = None
     ))]
     // pyo3 extracts the arrays as owned read-only borrows
     #[allow(clippy::too_many_arguments, clippy::needless_pass_by_value)]
@@ -71,6 +77,9 @@ impl PySummary {
         margin: PyReadonlyArray1<'_, f64>,
         xi_req_s: PyReadonlyArray1<'_, f64>,
         damping_scale_req: Option<PyReadonlyArray1<'_, f64>>,
+        stable: Option<PyReadonlyArray1<'_, bool>>,
+        overloaded: Option<PyReadonlyArray1<'_, bool>>,
+        leg_forces: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
         let ids = pose_id.as_slice().map_err(|_| invalid("pose_id", "a strided array", "must be contiguous"))?;
         let n = ids.len();
@@ -84,6 +93,15 @@ impl PySummary {
         let margin = column(&margin, "margin", n)?;
         let xi_req = column(&xi_req_s, "xi_req_s", n)?;
         let scale = damping_scale_req.as_ref().map(|a| column(a, "damping_scale_req", n)).transpose()?;
+        let stable = stable.as_ref().map(|a| column(a, "stable", n)).transpose()?;
+        let overloaded = overloaded.as_ref().map(|a| column(a, "overloaded", n)).transpose()?;
+        let forces = leg_forces.as_ref().map(PyReadonlyArray2::as_array);
+        if let Some(f) = &forces
+            && f.shape() != [n, 6]
+        {
+            return Err(invalid("leg_forces", format!("{:?}", f.shape()), format!("must have shape ({n}, 6)")));
+        }
+        let loaded = stable.is_some() || overloaded.is_some();
         let some = |x: f64| (!x.is_nan()).then_some(x);
         let mut summary = Summary::default();
         for i in 0..n {
@@ -93,6 +111,13 @@ impl PySummary {
             {
                 summary.add_damping_scale(ids[i], c, x);
             }
+            if loaded {
+                let f = forces.as_ref().and_then(|f| {
+                    let row: [f64; 6] = std::array::from_fn(|j| f[[i, j]]);
+                    row.iter().all(|v| !v.is_nan()).then_some(row)
+                });
+                summary.add_load(ids[i], c, reachable[i], overloaded.is_some_and(|o| o[i]), f);
+            }
             summary.add_cells(
                 ids[i],
                 c,
@@ -101,7 +126,7 @@ impl PySummary {
                 Some(overdamped[i]),
                 some(margin[i]),
                 some(xi_req[i]),
-                None,
+                stable.map(|s| s[i]),
             );
         }
         Ok(PySummary { summary, basis: DampingBasis::of(&platform.get().inner) })
@@ -159,6 +184,23 @@ impl PySummary {
     #[getter]
     fn leg_damping_n_s_per_m<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
         self.summary.leg_damping(&self.basis).map(|d| vec_out(py, &d))
+    }
+
+    /// Reachable poses a load makes statically unstable (0 without a load).
+    #[getter]
+    fn unstable(&self) -> u64 {
+        self.summary.unstable
+    }
+    /// Poses inside the stroke whose load needs more than ``legs.force_max`` (not reachable).
+    #[getter]
+    fn overloaded(&self) -> u64 {
+        self.summary.overloaded
+    }
+    /// The leg force of largest magnitude over the reachable poses (N, compression positive),
+    /// or None (no load columns).
+    #[getter]
+    fn max_leg_force_n(&self) -> Option<f64> {
+        self.summary.max_leg_force.map(|x| x.value)
     }
 
     /// The largest ``damping_scale_req`` over the reachable non-singular poses (the least
@@ -225,6 +267,7 @@ impl PySummary {
             s.first_singular,
             (extreme_state(s.min_margin), extreme_state(s.max_xi_req), extreme_state(s.max_damping_scale)),
             (self.basis.stiffness, self.basis.damping, self.basis.leg_xi, self.basis.xi),
+            (s.loaded, s.unstable, s.first_unstable, s.overloaded, extreme_state(s.max_leg_force)),
         );
         let rebuild = py.import("stewart_vib._native")?.getattr("Summary")?.getattr("_from_state")?;
         Ok((rebuild, PyTuple::new(py, [state.into_pyobject(py)?.into_any()])?))
@@ -234,8 +277,13 @@ impl PySummary {
     #[staticmethod]
     #[allow(clippy::large_types_passed_by_value)] // pyo3 extracts the tuple by value
     fn _from_state(state: State) -> Self {
-        let ((poses, reachable, overdamped, singular), first_singular, (min_margin, max_xi_req, max_scale), basis) =
-            state;
+        let (
+            (poses, reachable, overdamped, singular),
+            first_singular,
+            (min_margin, max_xi_req, max_scale),
+            basis,
+            (loaded, unstable, first_unstable, overloaded, max_leg_force),
+        ) = state;
         let mut summary = Summary::default();
         summary.poses = poses;
         summary.reachable = reachable;
@@ -245,6 +293,11 @@ impl PySummary {
         summary.min_margin = extreme_from(min_margin);
         summary.max_xi_req = extreme_from(max_xi_req);
         summary.max_damping_scale = extreme_from(max_scale);
+        summary.loaded = loaded;
+        summary.unstable = unstable;
+        summary.first_unstable = first_unstable;
+        summary.overloaded = overloaded;
+        summary.max_leg_force = extreme_from(max_leg_force);
         let (stiffness, damping, leg_xi, xi) = basis;
         PySummary { summary, basis: DampingBasis::new(stiffness, damping, leg_xi, xi) }
     }

@@ -104,9 +104,12 @@ impl Table {
 /// `"default"`, `"all"`, `"f3_hz,zeta2"`) or a sequence of such strings. In canonical order
 /// (the CLI's), without repeats. (The CLI's `--columns` always adds to the default columns:
 /// `columns="default,legs"` is its `--columns legs`.)
-fn columns_arg(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Column>> {
+fn columns_arg(columns: Option<&Bound<'_, PyAny>>, platform: Option<&Platform>) -> PyResult<Vec<Column>> {
     const WHAT: &str = "must be a string (\"default\", \"legs\", \"modes\", \"all\" or column names) or a list of them";
-    let Some(c) = columns.filter(|c| !c.is_none()) else { return Ok(DEFAULT_COLUMNS.to_vec()) };
+    let Some(c) = columns.filter(|c| !c.is_none()) else {
+        // a loaded platform's default columns hold the `load` group
+        return Ok(platform.map_or_else(|| DEFAULT_COLUMNS.to_vec(), stewart_vib::default_columns));
+    };
     let items: Vec<String> = if let Ok(s) = c.extract::<String>() {
         vec![s]
     } else if c.is_instance_of::<PyList>() || c.is_instance_of::<PyTuple>() {
@@ -311,7 +314,7 @@ pub(crate) fn evaluate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = slf.py();
     let platform = &slf.get().inner;
-    let columns = columns_arg(columns_obj)?;
+    let columns = columns_arg(columns_obj, Some(platform))?;
     let progress = Progress::new(progress, poses.len())?;
     let evaluator = Evaluator::new(platform.clone(), frame, &columns);
     // in parallel pieces, each pose as `Evaluator::evaluate` would (the same bits), several
@@ -407,7 +410,7 @@ impl Sweep {
         shard: Option<&Bound<'_, PyAny>>,
         columns: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let columns = columns_arg(columns)?;
+        let columns = columns_arg(columns, Some(platform))?;
         let shard = shard_arg(shard)?;
         let grid = Grid::parse(grid, platform.home()).or_raise()?;
         let ids = shard.range(grid.pose_count());
@@ -433,7 +436,7 @@ pub(crate) fn metadata(
 #[pyfunction]
 #[pyo3(signature = (columns = None))]
 pub(crate) fn column_info(columns: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<(&'static str, &'static str, bool)>> {
-    Ok(columns_arg(columns)?
+    Ok(columns_arg(columns, None)?
         .into_iter()
         .map(|c| {
             let t = match c.column_type() {

@@ -105,3 +105,42 @@ def test_views_and_the_unloaded_platform(rng):
     d["legs"]["force_max"] = float(0.5 * np.abs(t).max())
     a = sv.Platform.from_dict(d).analyze(q.home, check_stroke=False)
     assert a.overloaded is True and a.reachable is False
+
+
+ISOLATOR = str(__import__("pathlib").Path(__file__).resolve().parents[3] / "examples" / "pneumatic-isolator.toml")
+TILTS = "z=0.55:0.7:7,roll=-20:20:9,x=-0.02:0.02:3"
+
+
+def test_a_loaded_sweep_carries_the_load_columns_and_their_summary():
+    """The isolator buckles at its low, tilted poses: the sweep's default columns hold the
+    `load` group, and the summary's unstable count, overloaded count and largest leg force
+    are those of the columns counted here with numpy; they survive pickling and merging."""
+    import pickle
+
+    p = sv.Platform.from_file(ISOLATOR)
+    r = p.sweep(TILTS)
+    for c in ["stable", "overloaded"] + [f"leg_force{i}_n" for i in range(1, 7)]:
+        assert c in r, c
+    reach = np.asarray(r["reachable"])
+    stable = np.ma.filled(r["stable"], True)
+    unstable = int(np.sum(reach & ~stable))
+    forces = np.column_stack([np.ma.filled(r[f"leg_force{i}_n"], 0.0) for i in range(1, 7)])[reach]
+    s = r.summary()
+    assert unstable > 0 and s.unstable == unstable
+    assert s.overloaded == int(np.sum(np.asarray(r["overloaded"]))) == 0
+    big = forces.flat[np.argmax(np.abs(forces))]
+    assert s.max_leg_force_n == big
+    # no NaN where a value is claimed; nulls where unstable
+    for name in r:
+        col = r[name]
+        if isinstance(col, np.ma.MaskedArray) and col.dtype.kind == "f":
+            assert not np.any(np.isnan(np.ma.compressed(col))), name
+    f_min = r["f_min_hz"]
+    assert np.all(np.ma.getmaskarray(f_min)[reach & ~stable])
+    back = pickle.loads(pickle.dumps(s))
+    assert back == s and back.unstable == unstable and back.max_leg_force_n == big
+    # two halves merged are the whole
+    n = len(sv.Grid(TILTS, p))
+    a, b = p.sweep(TILTS, shard=(1, 2)).summary(), p.sweep(TILTS, shard=(2, 2)).summary()
+    assert a.merge(b) == s and n == 63 * 3
+    assert "unstable under the load" in str(s)

@@ -263,6 +263,9 @@ class Summary:
         margin: FloatArray,
         xi_req_s: FloatArray,
         damping_scale_req: FloatArray | None = None,
+        stable: npt.NDArray[np.bool_] | None = None,
+        overloaded: npt.NDArray[np.bool_] | None = None,
+        leg_forces: FloatArray | None = None,
     ) -> Summary: ...
     @staticmethod
     def _from_state(state: Any) -> Summary: ...
@@ -276,6 +279,16 @@ class Summary:
     def overdamped(self) -> int: ...
     @property
     def singular(self) -> int: ...
+    @property
+    def unstable(self) -> int:
+        """Reachable poses a load makes statically unstable (0 without a load)."""
+    @property
+    def overloaded(self) -> int:
+        """Poses inside the stroke whose load needs more than ``legs.force_max``."""
+    @property
+    def max_leg_force_n(self) -> float | None:
+        """The leg force of largest magnitude over the reachable poses (N, compression
+        positive), or None without the load columns."""
     @property
     def xi_req_s(self) -> float | None:
         """The largest ``ξ = δ/k`` required over the reachable non-singular poses, s."""

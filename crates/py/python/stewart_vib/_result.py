@@ -178,6 +178,14 @@ class Result(dict):  # type: ignore[type-arg]
             filled("margin", _np.nan, _np.float64),
             filled("xi_req_s", _np.nan, _np.float64),
             filled(_DESIGN_COLUMN, _np.nan, _np.float64) if _DESIGN_COLUMN in self else None,
+            # a loaded platform's map: the `load` group
+            filled("stable", False, bool) if "stable" in self else None,
+            filled("overloaded", False, bool) if "overloaded" in self else None,
+            _np.ascontiguousarray(
+                _np.column_stack([filled(f"leg_force{i}_n", _np.nan, _np.float64) for i in range(1, 7)])
+            ).reshape(-1, 6)
+            if all(f"leg_force{i}_n" in self for i in range(1, 7))
+            else None,
         )
 
     def to_pandas(self, dtype_backend: Literal["numpy_nullable", "pyarrow"] = "numpy_nullable") -> pandas.DataFrame:

@@ -150,6 +150,8 @@ def sweep_to_parquet(
         raise StewartError(f"path: is not a folder (got {folder!r})")
     poses = len(Grid(grid, p))  # checks the grid
     written = [name for name, _dtype, _nullable in column_info(columns)]
+    if p.load is not None:  # a loaded platform's maps hold the `load` group, as the CLI's
+        written += [name for name, _dtype, _nullable in column_info("load") if name not in written]
     sweep_columns = written + [c for c in _SUMMARY_COLUMNS if c not in written]
     p.sweep_metadata(grid, columns=written, frame=frame)  # checks the columns and the frame
     if shards is None:
