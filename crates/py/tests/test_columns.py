@@ -26,7 +26,9 @@ LEGS = [f"l{i}_m" for i in range(1, 7)]
 LEG_STIFFNESS = [f"k{i}_n_per_m" for i in range(1, 7)]  # the legs group's computed columns
 MODES = [f"f{i}_hz" for i in range(1, 7)] + [f"zeta{i}" for i in range(1, 7)] + [f"h{i}_m" for i in range(1, 7)]
 DESIGN = ["damping_scale_req"]
-ALL = DEFAULT + LEGS + LEG_STIFFNESS + MODES + DESIGN
+# the load group: null (and `overloaded` false) on these unloaded platforms
+LOAD = ["stable"] + [f"leg_force{i}_n" for i in range(1, 7)] + ["overloaded"]
+ALL = DEFAULT + LEGS + LEG_STIFFNESS + MODES + DESIGN + LOAD
 
 
 def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
@@ -40,6 +42,9 @@ def expected_rows(p: sv.Platform, poses: np.ndarray, frame) -> dict[str, list]:
         out["reachable"].append(reach)
         for name, v in zip(LEGS, p.leg_lengths(pose)):
             out[name].append(v)
+        out["overloaded"].append(False)
+        for name in LOAD[:-1]:
+            out[name].append(None)
         if not reach:
             for name in DEFAULT[8:] + LEG_STIFFNESS + MODES + DESIGN:
                 out[name].append(None)
