@@ -22,7 +22,8 @@ pub(crate) const DEFAULT_MAX_POSES: u64 = 100_000_000;
 /// written as one row to `--out` (Parquet or CSV). `summary` prints the sweep's summary
 /// of map files (e.g. the shards of a Slurm job array), `inspect` prints one pose in full,
 /// `init` writes an annotated platform file, `plot` draws a map as a heat map, `certify`
-/// bounds the required damping over a continuous box of poses.
+/// bounds the required damping over a continuous box of poses. `completions` and `man`
+/// print a shell's completion script and the manual page.
 #[derive(Debug, Parser)]
 #[command(name = "stewart-sweep", version, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct Cli {
@@ -54,6 +55,20 @@ pub(crate) enum Command {
     /// hence the required xi = delta/k bracketed, and the verdict on the platform's xi
     /// (branch and bound; not only at grid points).
     Certify(CertifyArgs),
+    /// Print the completion script of a shell (bash, zsh, fish, elvish or powershell), e.g.
+    /// `source <(stewart-sweep completions bash)`.
+    Completions(CompletionsArgs),
+    /// Print the manual page (roff): the sweep and every subcommand, with all their flags,
+    /// e.g. `stewart-sweep man > ~/.local/share/man/man1/stewart-sweep.1`.
+    Man,
+}
+
+/// `completions`.
+#[derive(Debug, Args)]
+pub(crate) struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub(crate) shell: clap_complete::Shell,
 }
 
 /// Which platform, and the frame of the matrices.

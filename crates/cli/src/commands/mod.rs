@@ -6,6 +6,7 @@ pub(crate) mod init;
 pub(crate) mod inspect;
 mod metadata;
 pub(crate) mod plot;
+pub(crate) mod shell;
 pub(crate) mod summary;
 pub(crate) mod sweep;
 

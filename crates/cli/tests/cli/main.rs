@@ -11,6 +11,7 @@ mod init;
 mod inspect;
 mod interrupt;
 mod plot;
+mod shell;
 mod slurm;
 mod struts;
 mod summary;

@@ -5,6 +5,10 @@
 //! Exit status: 0 on success (and when the reader of stdout went away, as `head` does),
 //! 2 for bad input (a message naming the argument and the value), 128 + the signal when
 //! interrupted (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP), 1 for any other failure.
+//!
+//! The command is this library's [`main`]: the binary `stewart-sweep` calls it, and so does
+//! the Python wheel's `stewart-sweep` entry point (the same command in the extension
+//! module). It is not an API: everything else is private.
 
 mod cli;
 mod commands;
@@ -15,7 +19,8 @@ mod pipeline;
 mod plot;
 mod signals;
 
-use std::process::ExitCode;
+use std::ffi::OsString;
+use std::io::Write;
 
 use anyhow::Result;
 use clap::Parser;
@@ -39,8 +44,20 @@ pub(crate) fn input_error(msg: impl Into<String>) -> anyhow::Error {
     InputError(msg.into()).into()
 }
 
-fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+/// The command line `args` (the program's name first) run to its end: the exit status.
+///
+/// Everything the command prints goes to the process's stdout and stderr, flushed before
+/// it returns; it does not exit the process (except on a second interrupting signal during
+/// a sweep, see the README).
+pub fn main(args: impl IntoIterator<Item = OsString>) -> u8 {
+    let status = main_inner(args);
+    // a binary's runtime flushes stdout at exit, a host process (Python) may not
+    let _ = std::io::stdout().flush();
+    status
+}
+
+fn main_inner(args: impl IntoIterator<Item = OsString>) -> u8 {
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -52,26 +69,29 @@ fn main() -> ExitCode {
                 let choices = text.lines().find_map(|l| l.trim().strip_prefix("[possible values: "));
                 let choices = choices.and_then(|c| c.strip_suffix(']')).map(|c| format!(" (possible values: {c})"));
                 eprintln!("Error: {}{}", line.strip_prefix("error: ").unwrap_or(line), choices.unwrap_or_default());
-                return ExitCode::from(2);
+                return 2;
             }
-            e.exit()
+            // what `e.exit()` does (help and --version on stdout, status 0; usage errors on
+            // stderr, status 2), without ending the process
+            let _ = e.print();
+            return u8::try_from(e.exit_code()).unwrap_or(2);
         }
     };
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => 0,
         // the reader of stdout went away (`| head`): stop quietly, as grep and ripgrep do
-        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => 0,
         Err(e) => {
             if let Some(what) = e.downcast_ref::<commands::sweep::Interrupted>() {
                 let (signal, name) = signals::received().unwrap_or((2, "SIGINT"));
                 eprintln!("Error: interrupted by {name}; {what}");
-                ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
+                u8::try_from(128 + signal).unwrap_or(1)
             } else if e.downcast_ref::<InputError>().is_some() {
                 eprintln!("Error: {e:#}");
-                ExitCode::from(2)
+                2
             } else {
                 eprintln!("Error: {e:#}");
-                ExitCode::FAILURE
+                1
             }
         }
     }
@@ -89,6 +109,8 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Init(args)) => commands::init::run(&args),
         Some(Command::Plot(args)) => commands::plot::run(&args),
         Some(Command::Certify(args)) => commands::certify::run(&args),
+        Some(Command::Completions(args)) => commands::shell::completions(&args),
+        Some(Command::Man) => commands::shell::man(),
         None => commands::sweep::run(&cli.sweep),
     }
 }
