@@ -18,6 +18,12 @@ step "toolchain components"
 rustup component add rustfmt clippy >/dev/null 2>&1 || true
 command -v cargo-nextest >/dev/null 2>&1 || cargo install --locked cargo-nextest
 
+# `man` renders the manual page in a test of the CLI (crates/cli/tests/cli/shell.rs)
+if ! command -v man >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  step "apt-get install man-db (the manual page's test)"
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends man-db; } >/dev/null
+fi
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
@@ -89,7 +95,10 @@ rm -rf target/wheels-test
 # crates/py's request each other's), so faer, nalgebra, pulp and gemm are reused here
 "$venv/bin/python" -m maturin build --profile dev --quiet -m crates/py/Cargo.toml -o target/wheels-test
 "$venv/bin/uv" pip install --quiet --python "$venv/bin/python" --reinstall --no-deps target/wheels-test/stewart_vib-*.whl
-(cd crates/py && STEWART_SWEEP_BIN="$root/target/stewart-sweep-default" "$venv/bin/python" -m pytest -q tests)
+# the wheel itself too: test_cli_entry.py installs it into a fresh environment without Rust
+wheel="$(ls "$root"/target/wheels-test/stewart_vib-*.whl)"
+(cd crates/py && STEWART_SWEEP_BIN="$root/target/stewart-sweep-default" STEWART_VIB_WHEEL="$wheel" \
+  "$venv/bin/python" -m pytest -q tests)
 
 step "a build with pulp's x86-v4 enabled: compiles, and the default build's bits"
 if ! wait "$x86_v4_pid"; then

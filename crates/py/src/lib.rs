@@ -9,6 +9,7 @@
 //! every other error, including a (never expected) panic of the core, is raised as
 //! `stewart_vib.StewartError`, a `ValueError`.
 
+mod cli;
 mod convert;
 mod model;
 mod platform;
@@ -44,5 +45,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(results::_rebuild, m)?)?;
     m.add_function(wrap_pyfunction!(table::_column_units, m)?)?;
     m.add_function(wrap_pyfunction!(table::_grid_axes, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::_cli_main, m)?)?;
     Ok(())
 }

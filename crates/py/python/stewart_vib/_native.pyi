@@ -466,3 +466,6 @@ def _column_units() -> dict[str, str]:
 
 def _grid_axes(grid: str, platform: Platform) -> tuple[str, list[tuple[str, str, bool, FloatArray]]]:
     """``(normalised grid, [(axis, column, named, values)])``."""
+
+def _cli_main(argv: list[str]) -> int:
+    """Run the ``stewart-sweep`` command line ``argv`` (its name first): the exit status."""
