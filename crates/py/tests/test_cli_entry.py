@@ -1,7 +1,7 @@
 """The wheel's `stewart-sweep`: the console script the wheel puts on the environment's PATH
 and `python -m stewart_vib` run the command of the cargo-built binary, byte for byte (a map,
 CSV on stdout, `inspect --json`, `summary`, the help of every command, an input error); a
-real SIGTERM or SIGINT stops a sweep run from either and leaves no file; and the wheel
+real SIGTERM, SIGINT or SIGHUP stops a sweep run from either and leaves no file; and the wheel
 installed into a fresh virtual environment whose PATH has no cargo or rustc runs the quick
 start."""
 
@@ -99,7 +99,10 @@ def output_is_open(pid: int, folder: Path) -> bool:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc and O_TMPFILE: Linux")
 @pytest.mark.parametrize("how", ENTRY_POINTS)
-@pytest.mark.parametrize(("sig", "name", "status"), [(signal.SIGTERM, "SIGTERM", 143), (signal.SIGINT, "SIGINT", 130)])
+@pytest.mark.parametrize(
+    ("sig", "name", "status"),
+    [(signal.SIGTERM, "SIGTERM", 143), (signal.SIGINT, "SIGINT", 130), (signal.SIGHUP, "SIGHUP", 129)],
+)
 def test_a_signal_stops_the_sweep_and_leaves_nothing(
     how: str, sig: signal.Signals, name: str, status: int, tmp_path: Path
 ) -> None:
