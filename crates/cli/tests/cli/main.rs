@@ -12,6 +12,7 @@ mod inspect;
 mod integrity;
 mod interrupt;
 mod plot;
+mod shell;
 mod slurm;
 mod struts;
 mod summary;
