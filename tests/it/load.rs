@@ -15,7 +15,7 @@ use crate::struts::random_leg_mass;
 
 /// The default geometry with every joint moved by up to 3 cm (no symmetry left), a random
 /// payload and soft legs (`k` in `k_range`, N/m) with proportional damping.
-fn random_loaded_platform(r: &mut StdRng, k_range: std::ops::Range<f64>, massive: bool) -> Platform {
+pub(crate) fn random_loaded_platform(r: &mut StdRng, k_range: std::ops::Range<f64>, massive: bool) -> Platform {
     let d = Platform::default();
     let jiggle = |r: &mut StdRng, p: &Vector3<f64>| {
         p + Vector3::new(r.random_range(-0.03..0.03), r.random_range(-0.03..0.03), r.random_range(-0.01..0.01))

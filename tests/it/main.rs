@@ -11,6 +11,7 @@ mod inertia;
 mod integration;
 mod kernel;
 mod kernel_general;
+mod kernel_load;
 mod kernel_modes;
 mod kernel_struts;
 mod load;

@@ -69,7 +69,11 @@ impl Driver<'_> {
             return Ok(row);
         }
         self.kernel.check(&lengths[0])?;
-        Ok(Row { values: Some(row_values(&self.kernel.evaluate(&located, pose)?)), ..row })
+        let v = self.kernel.evaluate(&located, pose)?;
+        if v.overloaded {
+            return Ok(Row { reachable: false, overloaded: true, ..row });
+        }
+        Ok(Row { values: Some(row_values(&v)), ..row })
     }
 
     /// The warm-start blocks of `ids`, one per SIMD lane at a time, into `rows` (one row per
@@ -187,9 +191,18 @@ impl Driver<'_> {
         self.kernel.evaluate_lanes(s, &located, poses, live, &starts, &mut values)?;
         for j in (0..MAX_LANES).filter(|&j| live[j]) {
             let (v, raw) = &values[j];
+            let row = which[j].0.checked_sub(base).map(|k| &mut rows[k as usize]);
+            if v.overloaded {
+                // beyond an actuator's force limit: not reachable, as the full analysis says
+                chains[j] = Chain::default();
+                if let Some(row) = row {
+                    (row.reachable, row.overloaded) = (false, true);
+                }
+                continue;
+            }
             chains[j].push(*raw);
-            if let Some(k) = which[j].0.checked_sub(base) {
-                rows[k as usize].values = Some(row_values(v));
+            if let Some(row) = row {
+                row.values = Some(row_values(v));
             }
         }
         Ok(())
@@ -275,11 +288,13 @@ impl pulp::WithSimd for Poses<'_> {
 /// The analysis columns from the fast kernel's values.
 fn row_values(v: &DefaultValues) -> RowValues {
     let hz = |mu2: f64| mu2.sqrt() / std::f64::consts::TAU;
+    // an unstable pose (a load makes K indefinite) has no frequencies or damping ratios
+    let stable = v.stable != Some(false);
     RowValues {
         singular: v.singular,
-        f_min_hz: Some(hz(v.mu_squared_min)),
-        f_max_hz: Some(hz(v.mu_squared_max)),
-        zeta_min: Some(v.zeta_min),
+        f_min_hz: stable.then(|| hz(v.mu_squared_min)),
+        f_max_hz: stable.then(|| hz(v.mu_squared_max)),
+        zeta_min: stable.then_some(v.zeta_min),
         decay_min_per_s: v.decay_min_per_s,
         min_eig: v.min_eig,
         margin: v.margin,
@@ -294,7 +309,7 @@ fn row_values(v: &DefaultValues) -> RowValues {
         }),
         leg_stiffness: None,
         damping_scale_req: None,
-        stable: None,
-        leg_forces: None,
+        stable: v.stable,
+        leg_forces: v.leg_forces.map(Box::new),
     }
 }

@@ -213,7 +213,7 @@ impl Tridiagonal {
     }
 
     /// Least eigenvalue (`sign = 1`) or minus the largest (`sign = −1`).
-    fn extreme(&self, sign: f64) -> Option<f64> {
+    pub(super) fn extreme(&self, sign: f64) -> Option<f64> {
         let scale = self.norm_bound();
         let mut best = f64::INFINITY;
         let mut lo = 0;
@@ -250,7 +250,7 @@ pub fn min_eigenvalue(m: &Mat6) -> Option<f64> {
 /// Only the `live` lanes are iterated. Returns the eigenvalues and the lanes where all `L`
 /// settled (live lanes only).
 #[inline(always)]
-fn lockstep_min<S: Simd, const L: usize>(
+pub(super) fn lockstep_min<S: Simd, const L: usize>(
     s: S,
     ts: [&Tridiagonals<S>; L],
     signs: [f64; L],

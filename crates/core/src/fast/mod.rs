@@ -50,6 +50,7 @@ pub(crate) mod driver;
 pub(crate) mod extreme;
 pub(crate) mod general;
 pub(crate) mod lanes;
+pub(crate) mod loaded;
 pub(crate) mod modes;
 pub(crate) mod tridiagonal;
 
@@ -91,6 +92,13 @@ pub(crate) struct DefaultValues {
     pub xi_req_s: Option<f64>,
     /// All six modes, when the kernel was asked for them ([`Kernel::with_modes`]).
     pub modes: Option<modes::Modes>,
+    /// With a non-zero load: `K ≻ 0` (`None` without one).
+    pub stable: Option<bool>,
+    /// With a non-zero load: each leg's axial force, compression positive (`None` without
+    /// one, or where the legs cannot hold it).
+    pub leg_forces: Option<[f64; 6]>,
+    /// A leg force beyond its actuator's limit: the pose is not reachable.
+    pub overloaded: bool,
 }
 
 /// The raw extremes `[λ_min(A), λ_max(A), λ_min(M)]` of the last poses of a warm-start
@@ -156,6 +164,8 @@ pub(crate) struct Kernel {
     pub(crate) arch: Isa,
     /// Also compute all six modes ([`DefaultValues::modes`]).
     modes: bool,
+    /// A non-zero load ([`loaded`]).
+    load: Option<loaded::LoadTerms>,
 }
 
 /// Poses located, one per lane: the rotation `R` of each pose, and its legs
@@ -170,13 +180,10 @@ pub(crate) struct Located<S: Simd> {
 
 impl Kernel {
     /// Proportional damping (`D = ξK`, joints included) takes the closed form, any other
-    /// the general path ([`general`]). `None` for a platform with a non-zero load: its
-    /// statics and geometric stiffness are the full analysis's (a zero load is the unloaded
-    /// model, whose `load` columns the evaluator fills).
+    /// the general path ([`general`]); so does a non-zero load ([`loaded`]: `K` gains the
+    /// geometric stiffness, `D` does not). A zero load is the unloaded model, whose `load`
+    /// columns the evaluator fills.
     pub(crate) fn new(p: &Platform, frame: FrameChoice) -> Option<Self> {
-        if p.active_load().is_some() {
-            return None;
-        }
         let damping = match (p.proportional_xi(), p.legs.damping_model()) {
             (Some(xi), _) => Damping::Proportional(xi),
             (None, LegDamping::Viscous(delta)) => Damping::General(LegDelta::Constant(*delta)),
@@ -206,6 +213,7 @@ impl Kernel {
             payload: p.payload.clone(),
             arch: Isa::detect(),
             modes: false,
+            load: p.active_load().map(|l| loaded::LoadTerms::new(p, l)),
         })
     }
 
@@ -343,6 +351,19 @@ impl Kernel {
             add_point_masses(&joint_moments[0], &mut k);
             add_point_masses(&joint_moments[1], &mut dl);
         }
+        // with a load: its statics per lane, and `K = K_elastic + K_g` (com frame)
+        let k_elastic = k;
+        let mut held = [None; MAX_LANES];
+        if let Some(load) = &self.load {
+            let mut kg = [Mat6::zeros(); MAX_LANES];
+            for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
+                if let Some(st) = load.statics_com(&poses[j]) {
+                    kg[j] = st.geometric_stiffness;
+                    held[j] = Some(st.leg_forces);
+                }
+            }
+            k = loaded::add(&k, &loaded::lanes_of(s, &kg));
+        }
         let general = matches!(self.damping, Damping::General(_));
         let xi = match self.damping {
             Damping::Proportional(xi) => xi,
@@ -394,11 +415,19 @@ impl Kernel {
         let lanes = kernel_lanes(s, a, m, st.map(|x| F::load(s, &x)), M::from_lanes(s, live));
         let found = lanes.extremes(live);
         let damped = if general { general::damped_eigenvalues(s, &a, &dt, live) } else { [None; MAX_LANES] };
+        let mut extremes = [(0.0, 0.0, 0.0); MAX_LANES];
         for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
-            let (lo, hi, min_eig) = match found[j] {
+            extremes[j] = match found[j] {
                 Some(v) => v,
                 None => full_extremes(&lane_matrix(&a, j), &lane_matrix(&m, j))?,
             };
+        }
+        if let Some(load) = &self.load {
+            self.loaded_lanes(s, load, &extremes, &damped, held, [&k, &k_elastic, &n, &dl], live, out)?;
+            return Ok(());
+        }
+        for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
+            let (lo, hi, min_eig) = extremes[j];
             out[j] = if general {
                 let n = if self.bodies.is_some() { lane_matrix(&n, j) } else { Mat6::from_diagonal(&self.d.into()) };
                 let (k, d) = (lane_matrix(&k, j), lane_matrix(&dl, j));
@@ -413,6 +442,73 @@ impl Kernel {
             for j in 0..MAX_LANES {
                 out[j].0.modes = found[j];
             }
+        }
+        Ok(())
+    }
+
+    /// The default values of the loaded lanes (`live`): from the extremes of `A` (`K` the
+    /// loaded stiffness), the damped eigenvalues, the statics `held` (`None` where the legs
+    /// cannot hold the load), and the matrices `[K, K_elastic, N, D]` (com frame; `N` only
+    /// with massive legs, else the payload's `diag(d)`); as the full analysis: unstable where
+    /// `K` is not positive definite (or the load not held), then no frequencies, damping
+    /// ratios, margin or `ξ_req`, and the decay rate `−max Re λ` negative.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn loaded_lanes<S: Simd>(
+        &self,
+        s: S,
+        load: &loaded::LoadTerms,
+        extremes: &[(f64, f64, f64); MAX_LANES],
+        damped: &[Option<[crate::math::Complex; 12]>; MAX_LANES],
+        held: [Option<[f64; 6]>; MAX_LANES],
+        [k, k_elastic, n, dl]: [&Lower<S>; 4],
+        live: [bool; MAX_LANES],
+        out: &mut [(DefaultValues, [f64; 3]); MAX_LANES],
+    ) -> Result<()> {
+        let mut n = *n;
+        if self.bodies.is_none() {
+            for r in 0..6 {
+                n[r][r] = F::splat(s, self.d[r]);
+            }
+        }
+        let stable: [bool; MAX_LANES] = std::array::from_fn(|j| live[j] && held[j].is_some() && extremes[j].0 > 0.0);
+        let mu2 = extremes.map(|(lo, hi, _)| (lo, hi));
+        let req = loaded::scale_req_lanes(s, k, k_elastic, &n, mu2, stable)?;
+        for j in (0..F::<S>::LANES).filter(|&j| live[j]) {
+            let (lo, hi, _) = extremes[j];
+            let (mu2_min, mu2_max) = (lo.max(0.0), hi.max(0.0));
+            let (kj, dj, nj) = (lane_matrix(k, j), lane_matrix(dl, j), lane_matrix(&n, j));
+            let modes = match damped[j] {
+                Some(ev) => damped_from_eigenvalues(ev),
+                None => damped_general(&kj, &dj, &nj)?.modes,
+            };
+            let max_re = modes.eigenvalues.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+            let st = stable[j];
+            let xi_req_s = if st { req[j] } else { None };
+            let margin = match (load.elastic_xi, xi_req_s) {
+                (Some(xi), Some(r)) => Some(4.0 * ((xi / r).powi(2) - 1.0)),
+                _ => None,
+            };
+            let overloaded = held[j].as_ref().is_some_and(|t| load.overloaded(t));
+            out[j].0 = DefaultValues {
+                mu_squared_min: mu2_min,
+                mu_squared_max: mu2_max,
+                singular: match held[j] {
+                    None => true,
+                    Some(_) => st && crate::analysis::is_singular(mu2_min, mu2_max),
+                },
+                zeta_min: modes.zeta_min(),
+                decay_min_per_s: -max_re,
+                min_eig: None,
+                margin,
+                overdamped: st && duffin_certificate(&kj, &dj, &nj, &modes),
+                xi_req_s,
+                modes: None,
+                stable: Some(st),
+                leg_forces: held[j],
+                overloaded,
+            };
+            out[j].1 = [lo, hi, lo];
         }
         Ok(())
     }
@@ -445,6 +541,9 @@ impl Kernel {
             overdamped: duffin_certificate(k, d, n, &damped),
             modes: None,
             xi_req_s: crate::analysis::overdamping::xi_req(mu2_min.sqrt(), singular),
+            stable: None,
+            leg_forces: None,
+            overloaded: false,
         })
     }
 
@@ -465,6 +564,9 @@ impl Kernel {
             overdamped: xi * xi * mu2_min - 4.0 > 0.0,
             xi_req_s: crate::analysis::overdamping::xi_req(mu_min, singular),
             modes: None,
+            stable: None,
+            leg_forces: None,
+            overloaded: false,
         }
     }
 }

@@ -13,7 +13,7 @@ use crate::fast::Kernel;
 use crate::fast::driver::{Driver, WARM_BLOCK, locate_lanes};
 use crate::fast::lanes::MAX_LANES;
 use crate::frame::FrameChoice;
-use crate::platform::Platform;
+use crate::platform::{Load, Platform};
 use crate::pose::Pose;
 
 /// Poses per piece: the unit of parallel work in a sweep (a whole number of warm-start
@@ -172,9 +172,10 @@ impl Evaluator {
     /// and no joint terms, so the factor is `ξ_req/ξ`; the full analysis's general search
     /// agrees, a test).
     fn finish_fast(&self, rows: &mut [Row]) {
-        // a zero `[load]` (the kernel serves no other): the legs carry nothing, and the
-        // platform stands where it is not singular, as the full analysis says
-        let zero_load = self.platform.load().is_some();
+        // a zero `[load]` (the kernel leaves its columns empty: it is the unloaded model):
+        // the legs carry nothing, and the platform stands where it is not singular, as the
+        // full analysis says
+        let zero_load = self.platform.load().is_some_and(Load::is_zero);
         if !self.leg_stiffness && !self.design && !zero_load {
             return;
         }
