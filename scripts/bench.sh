@@ -25,6 +25,7 @@
 #   BENCH_NUMPY_GRID    explicit grid for numpy (overrides BENCH_NUMPY_SUBSET)
 #   BENCH_THREADS       threads of the main stewart-sweep run (default 2)
 #   BENCH_GENERAL_GRID  the non-proportional grid (default x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:100)
+#   BENCH_LOADED_GRID   the loaded platform's grid (default x=-0.05:0.05:40,y=-0.05:0.05:40,z=0.58:0.62:5,roll=-5:5:5)
 #   BENCH_MODES_GRID    the grid of the `--columns all` run against the default columns
 #                       (default x=-0.1:0.1:100,y=-0.1:0.1:100,z=0.55:0.65:20, 2e5 poses)
 set -euo pipefail
@@ -251,6 +252,26 @@ cat "$out/check-general.txt" >>"$log"
 general_line=$(grep -m1 '^check:' "$out/check-general.txt" || echo "check: did not run (see $log)")
 rm -f "$out/check-general.parquet"
 
+# --- the loaded platform: examples/machine-tool.toml with its [load] against the same file
+# without it (proportional damping: the closed form), on one grid
+loaded_grid=${BENCH_LOADED_GRID:-x=-0.05:0.05:40,y=-0.05:0.05:40,z=0.58:0.62:5,roll=-5:5:5}
+n_loaded=$(poses "$loaded_grid")
+sed '/^\[load\]/,$d' examples/machine-tool.toml >"$out/machine-tool-unloaded.toml"
+if grep -q '^\[load\]' "$out/machine-tool-unloaded.toml"; then echo "the [load] was not removed" >&2; exit 1; fi
+step "stewart-sweep, examples/machine-tool.toml without its [load], $threads threads, $(sci "$n_loaded") poses"
+run sweep-unloaded "${sweep[@]}" --platform "$out/machine-tool-unloaded.toml" --grid "$loaded_grid" \
+  --threads "$threads" --out "$out/unloaded.parquet"
+r_unloaded=$(rate "$n_loaded" "$wall")
+row "stewart-sweep, machine-tool.toml without its \`[load]\`, $threads threads, Parquet" "$n_loaded" "$wall" \
+  "$r_unloaded" "$rss" "$(mib "$out/unloaded.parquet")"
+step "stewart-sweep, examples/machine-tool.toml with its [load], $threads threads, $(sci "$n_loaded") poses"
+run sweep-loaded "${sweep[@]}" --platform examples/machine-tool.toml --grid "$loaded_grid" --threads "$threads" \
+  --out "$out/loaded.parquet"
+r_loaded=$(rate "$n_loaded" "$wall")
+row "stewart-sweep, machine-tool.toml with its \`[load]\` (the load group too), $threads threads, Parquet" \
+  "$n_loaded" "$wall" "$r_loaded" "$rss" "$(mib "$out/loaded.parquet")"
+rm -f "$out/unloaded.parquet" "$out/loaded.parquet"
+
 # --- (g) cross-check ---------------------------------------------------------------------
 step "cross-check on $(sci "$n_check") poses"
 "$bin" --quiet --grid "$check_grid" --threads "$threads" --out "$out/check.parquet" 2>>"$log"
@@ -298,6 +319,7 @@ cpu=$(lscpu | awk -F': +' '/^Model name/ { print $2; exit }')
   echo "| CSV rate / Parquet rate | $(ratio "$r_csv" "$r_par") |"
   echo "| non-proportional: stewart-sweep ($threads threads, Parquet) / numpy batched eigvals | $(ratio "$r_gen" "$r_np_gen") x |"
   echo "| non-proportional rate / proportional rate, stewart-sweep | $(ratio "$r_gen" "$r_par") |"
+  echo "| loaded rate / the same platform unloaded (machine-tool.toml, $(sci "$n_loaded") poses) | $(ratio "$r_loaded" "$r_unloaded") |"
   echo "| \`--columns all\` rate / default columns rate ($threads threads, $(sci "$n_modes") poses) | $(ratio "$r_all" "$r_default") |"
   printf '%s\n' "${codec_rows[@]}"
   echo "| kernel alone, 1 thread, warm-started along the grid (\`kernel_loop ... fast\`, best of 3) | $(us "$k_warm") µs/pose |"

@@ -129,36 +129,13 @@ pub(crate) fn scale_req_lanes<S: Simd>(
     if !on.iter().any(|&o| o) {
         return Ok([None; MAX_LANES]);
     }
-    // f at `t[j]` in the lanes `at`, warm-started above `above[j]`
-    let f = |t: &[f64; MAX_LANES], above: &[f64; MAX_LANES], at: [bool; MAX_LANES]| -> [Option<f64>; MAX_LANES] {
-        let tau = F::load(s, &t.map(f64::exp));
-        let inv_tau = F::splat(s, 1.0) / tau;
-        let mut x: Lower<S> = [[F::splat(s, 0.0); 6]; 6];
-        for r in 0..6 {
-            for c in 0..=r {
-                x[r][c] = nt[r][c] * tau + kt[r][c] * inv_tau;
-            }
-        }
-        let start = F::load(s, &above.map(|v| v + 1e-3 * v.abs()));
-        max_eigenvalues(s, &x, start, at)
-    };
     let mut failed = [false; MAX_LANES];
-    let mut value = |got: [Option<f64>; MAX_LANES], at: [bool; MAX_LANES], into: &mut [f64; MAX_LANES]| {
-        for j in 0..MAX_LANES {
-            if at[j] {
-                match got[j] {
-                    Some(v) => into[j] = v,
-                    None => failed[j] = true,
-                }
-            }
-        }
-    };
     let nan = [f64::NAN; MAX_LANES];
     let mut c: [f64; MAX_LANES] = std::array::from_fn(|j| b[j] - INV_PHI * (b[j] - a[j]));
     let mut d: [f64; MAX_LANES] = std::array::from_fn(|j| a[j] + INV_PHI * (b[j] - a[j]));
     let (mut fc, mut fd) = (nan, nan);
-    value(f(&c, &nan, on), on, &mut fc);
-    value(f(&d, &fc, on), on, &mut fd);
+    value(pencil_max(s, &nt, &kt, &c, &nan, on), on, &mut fc, &mut failed);
+    value(pencil_max(s, &nt, &kt, &d, &fc, on), on, &mut fd, &mut failed);
     loop {
         let running: [bool; MAX_LANES] = std::array::from_fn(|j| on[j] && b[j] - a[j] > WIDTH);
         if !running.iter().any(|&r| r) {
@@ -180,9 +157,9 @@ pub(crate) fn scale_req_lanes<S: Simd>(
                 next[j] = d[j];
             }
         }
-        let got = f(&next, &above, running);
+        let got = pencil_max(s, &nt, &kt, &next, &above, running);
         let mut fnext = nan;
-        value(got, running, &mut fnext);
+        value(got, running, &mut fnext, &mut failed);
         for j in (0..MAX_LANES).filter(|&j| running[j]) {
             if left[j] {
                 fc[j] = fnext[j];
@@ -193,8 +170,8 @@ pub(crate) fn scale_req_lanes<S: Simd>(
     }
     let (mut fa, mut fb) = (nan, nan);
     let above: [f64; MAX_LANES] = std::array::from_fn(|j| fc[j].max(fd[j]));
-    value(f(&a, &above, on), on, &mut fa);
-    value(f(&b, &above, on), on, &mut fb);
+    value(pencil_max(s, &nt, &kt, &a, &above, on), on, &mut fa, &mut failed);
+    value(pencil_max(s, &nt, &kt, &b, &above, on), on, &mut fb, &mut failed);
     let mut out = [None; MAX_LANES];
     for j in (0..MAX_LANES).filter(|&j| on[j]) {
         if failed[j] {
@@ -206,14 +183,72 @@ pub(crate) fn scale_req_lanes<S: Simd>(
     Ok(out)
 }
 
-/// `Σ` of two lower triangles.
+/// `f(t) = λ_max(eᵗÑ + e⁻ᵗK̃)` at `t[j]` in the lanes `at`, warm-started above `above[j]`.
+/// (A function, not a closure: a closure is compiled out of line, without the instruction
+/// set's features, and its intrinsics become calls.)
+#[inline(always)]
+fn pencil_max<S: Simd>(
+    s: S,
+    nt: &Lower<S>,
+    kt: &Lower<S>,
+    t: &[f64; MAX_LANES],
+    above: &[f64; MAX_LANES],
+    at: [bool; MAX_LANES],
+) -> [Option<f64>; MAX_LANES] {
+    let tau = F::load(s, &t.map(f64::exp));
+    let inv_tau = F::splat(s, 1.0) / tau;
+    let mut x: Lower<S> = [[F::splat(s, 0.0); 6]; 6];
+    for r in 0..6 {
+        for c in 0..=r {
+            x[r][c] = nt[r][c] * tau + kt[r][c] * inv_tau;
+        }
+    }
+    let start = F::load(s, &above.map(|v| v + 1e-3 * v.abs()));
+    max_eigenvalues(s, &x, start, at)
+}
+
+/// The values `got` of the lanes `at` into `into`; a lane without one is `failed`.
+#[inline(always)]
+fn value(
+    got: [Option<f64>; MAX_LANES],
+    at: [bool; MAX_LANES],
+    into: &mut [f64; MAX_LANES],
+    failed: &mut [bool; MAX_LANES],
+) {
+    for j in 0..MAX_LANES {
+        if at[j] {
+            match got[j] {
+                Some(v) => into[j] = v,
+                None => failed[j] = true,
+            }
+        }
+    }
+}
+
+/// `Σ` of two lower triangles (loops, not closures: see [`pencil_max`]).
 #[inline(always)]
 pub(crate) fn add<S: Simd>(a: &Lower<S>, b: &Lower<S>) -> Lower<S> {
-    std::array::from_fn(|r| std::array::from_fn(|c| a[r][c] + b[r][c]))
+    let mut out = *a;
+    for r in 0..6 {
+        for c in 0..=r {
+            out[r][c] = a[r][c] + b[r][c];
+        }
+    }
+    out
 }
 
 /// A 6×6 matrix per lane (lower triangles) from one per lane.
 #[inline(always)]
 pub(crate) fn lanes_of<S: Simd>(s: S, m: &[Mat6; MAX_LANES]) -> Lower<S> {
-    std::array::from_fn(|r| std::array::from_fn(|c| F::load(s, &std::array::from_fn(|j| m[j][(r.max(c), r.min(c))]))))
+    let mut out: Lower<S> = [[F::splat(s, 0.0); 6]; 6];
+    for r in 0..6 {
+        for c in 0..=r {
+            let mut x = [0.0; MAX_LANES];
+            for (j, m) in m.iter().enumerate() {
+                x[j] = m[(r, c)];
+            }
+            out[r][c] = F::load(s, &x);
+        }
+    }
+    out
 }

@@ -9,6 +9,7 @@
 //! - `extreme`: their extreme eigenvalues (Laguerre from outside the spectrum), in lanes.
 //! - `general`: the 12 damped eigenvalues of non-proportional damping (Hessenberg QR), in
 //!   lanes.
+//! - `loaded`: a non-zero load's statics per lane and its damping requirement in lanes.
 //! - `lanes`: the SIMD lane types over `pulp`.
 //! - `modes`: all six modes (the `modes` column group), when asked for.
 //!
@@ -18,7 +19,9 @@
 //! closed form from the undamped frequencies; otherwise (unequal dampers, a constant `δ`
 //! with `k(L)`, joint friction) the general path: `K`, `D` and `N` per lane, `Ã` and `D̃`
 //! by the same congruence, the 12 eigenvalues by [`general`], Duffin's certificate on the
-//! lane's matrices.
+//! lane's matrices. A non-zero load takes the general path too (its geometric stiffness adds
+//! to `K` and not to `D`): the statics per lane, `K = K_elastic + K_g`, stability from
+//! `λ_min(A)`, and the damping requirement's search in lanes ([`loaded`]).
 //!
 //! What it exploits:
 //! - In the `com` frame (origin at the centre of mass, principal axes) the payload's `N` is

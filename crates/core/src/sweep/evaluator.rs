@@ -52,7 +52,8 @@ pub(crate) fn warm_pieces(ids: Range<u64>, size: u64) -> impl Iterator<Item = Ra
 /// It uses the fast kernel for every platform: with proportional damping extreme
 /// eigenvalues only (all six modes by Jacobi rotations in lanes when a per-mode column is
 /// requested); otherwise (unequal dampers, a constant `δ` with a cylinder's `k(L)`, joint
-/// friction) its general path, the 12 damped eigenvalues in lanes. The full analysis
+/// friction, a non-zero load) its general path, the 12 damped eigenvalues in lanes (with a
+/// load, its statics per lane and the damping requirement's search in lanes too). The full analysis
 /// ([`Platform::analyze`]) serves the per-mode columns without proportional damping, and
 /// the `design` group without proportional damping and free joints (its closed form
 /// scales the legs' dampers alone). Both give the same numbers to 1e-10 (a test).
