@@ -35,16 +35,16 @@ pub struct PlatformFile {
 #[serde(deny_unknown_fields)]
 pub struct LoadFile {
     /// m/s², base frame (default none): acts on the payload and the legs' bodies.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_array")]
     pub gravity: Option<[f64; 3]>,
     /// N, base frame, constant in size and direction (default none).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_array")]
     pub force: Option<[f64; 3]>,
     /// m, platform frame: where `force` acts (default: the payload's centre of mass).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_array")]
     pub point: Option<[f64; 3]>,
     /// N m, base frame: must be zero (a constant torque is not a conservative load).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_array")]
     pub torque: Option<[f64; 3]>,
 }
 
@@ -53,10 +53,10 @@ pub struct LoadFile {
 #[serde(deny_unknown_fields)]
 pub struct GeometryFile {
     /// Six base joints `aᵢ` in the base frame, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_points")]
     pub base_joints: Option<Vec<[f64; 3]>>,
     /// Six platform joints `bᵢᴾ` in the platform frame, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::some_points")]
     pub platform_joints: Option<Vec<[f64; 3]>>,
     /// The symmetric 6-6 generator.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -85,14 +85,16 @@ pub struct PayloadFile {
     /// kg.
     pub mass: f64,
     /// Centre of mass in the platform frame, m.
+    #[serde(deserialize_with = "exact::array")]
     pub com: [f64; 3],
     /// Inertia about the centre of mass, platform axes, kg m².
+    #[serde(deserialize_with = "exact::matrix")]
     pub inertia: [[f64; 3]; 3],
 }
 
 /// One number for every leg, or six.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "one number for every leg, or a list of 6 numbers")]
 pub enum PerLeg {
     /// The same value for every leg.
     One(f64),
@@ -165,8 +167,10 @@ pub struct ActuatorFile {
     /// β, Pa: the oil's bulk modulus (for a gas spring, n·p).
     pub bulk_modulus: f64,
     /// `[A₁, A₂]`, m²: chamber 1 lengthens the leg, chamber 2 shortens it.
+    #[serde(deserialize_with = "exact::array")]
     pub areas: [f64; 2],
     /// `[V₁⁰, V₂⁰]`, m³: chamber 1's volume at `length_min`, chamber 2's at `length_max`.
+    #[serde(deserialize_with = "exact::array")]
     pub dead_volumes: [f64; 2],
     /// `k_s`, N/m: a structural stiffness in series with the fluid's (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -208,9 +212,10 @@ impl PerLeg {
 #[serde(deny_unknown_fields)]
 pub struct HomeFile {
     /// m, base frame.
+    #[serde(deserialize_with = "exact::array")]
     pub position: [f64; 3],
     /// Roll, pitch, yaw in degrees, `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::array")]
     pub rpy_deg: [f64; 3],
 }
 
@@ -253,5 +258,43 @@ impl SymmetricFile {
             b[2 * k + 1] = at(self.platform_radius, c + half_p);
         }
         Ok((a, b))
+    }
+}
+
+/// Arrays of a fixed length read exactly: toml (1.2) fills a `[f64; N]` from the first `N`
+/// values of a longer array and drops the rest, so that `com = [0, 0, 0.05, 1]` would pass as
+/// `[0, 0, 0.05]`; here any other length is an error naming the key.
+mod exact {
+    use serde::Deserialize;
+    use serde::de::{Deserializer, Error};
+
+    /// The `N` numbers of `v`, or an error.
+    fn numbers<E: Error, const N: usize>(v: Vec<f64>) -> Result<[f64; N], E> {
+        let n = v.len();
+        <[f64; N]>::try_from(v).map_err(|_| E::invalid_length(n, &format!("an array of {N} numbers").as_str()))
+    }
+
+    /// `[f64; N]`.
+    pub(super) fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        numbers(Vec::deserialize(d)?)
+    }
+
+    /// `Option<[f64; N]>` (`None` when the key is absent: with `#[serde(default)]`).
+    pub(super) fn some_array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+        numbers(Vec::deserialize(d)?).map(Some)
+    }
+
+    /// `[[f64; 3]; 3]`.
+    pub(super) fn matrix<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; 3]; 3], D::Error> {
+        let rows: Vec<Vec<f64>> = Vec::deserialize(d)?;
+        let n = rows.len();
+        let rows = rows.into_iter().map(numbers).collect::<Result<Vec<[f64; 3]>, D::Error>>()?;
+        <[[f64; 3]; 3]>::try_from(rows).map_err(|_| D::Error::invalid_length(n, &"3 rows of 3 numbers"))
+    }
+
+    /// `Option<Vec<[f64; 3]>>`: points, each of exactly 3 coordinates.
+    pub(super) fn some_points<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 3]>>, D::Error> {
+        let points: Vec<Vec<f64>> = Vec::deserialize(d)?;
+        points.into_iter().map(numbers).collect::<Result<Vec<_>, _>>().map(Some)
     }
 }

@@ -390,8 +390,21 @@ impl Platform {
                 ));
             }
         }
-        let m = self.base_model(&self.home)?;
-        let mu2 = crate::analysis::modes::harmonic_modes(&m.stiffness_elastic, &m.inertia)?.mu_squared;
+        // a home pose the model cannot be evaluated at (legs of 1e300 m, say, whose bodies'
+        // inertia overflows) is the home pose's fault: named as such, not as a numerical failure
+        let numerical = |e: Error| match e {
+            Error::Numerical(why) => {
+                let why = format!(
+                    "the model cannot be evaluated at the home pose ({why}): check the magnitudes of payload.mass, \
+                     payload.com, payload.inertia, legs.mass, the geometry and the stiffnesses"
+                );
+                Error::invalid("home", shown(), why)
+            }
+            e => e,
+        };
+        let m = self.base_model(&self.home).map_err(numerical)?;
+        let mu2 =
+            crate::analysis::modes::harmonic_modes(&m.stiffness_elastic, &m.inertia).map_err(numerical)?.mu_squared;
         if crate::analysis::is_singular(mu2[0], mu2[5]) {
             let ratio = if mu2[0] > 0.0 { format!("{:.3e}", (mu2[5] / mu2[0]).sqrt()) } else { "inf".to_owned() };
             return Err(Error::invalid(
@@ -525,17 +538,24 @@ impl Platform {
             .with_load(load))
     }
 
-    /// Parse a TOML platform file (errors carry the line and column).
+    /// Parse a TOML platform file (errors carry the line and column, and the key when the
+    /// document parses but not as a platform file).
     pub fn from_toml_str(s: &str) -> Result<Self> {
-        let f: PlatformFile =
-            toml::from_str(s).map_err(|e| Error::Syntax { format: "TOML", message: toml_message(s, &e) })?;
+        let syntax = |message| Error::Syntax { format: "TOML", message };
+        let document = toml::Deserializer::parse(s).map_err(|e| syntax(toml_message(s, &e, None)))?;
+        let f: PlatformFile = serde_path_to_error::deserialize(document)
+            .map_err(|e| syntax(toml_message(s, e.inner(), Some(e.path()))))?;
         Self::from_file(f)
     }
 
-    /// Parse a JSON platform file with the same fields.
+    /// Parse a JSON platform file with the same fields (errors as in TOML).
     pub fn from_json_str(s: &str) -> Result<Self> {
-        let f: PlatformFile =
-            serde_json::from_str(s).map_err(|e| Error::Syntax { format: "JSON", message: e.to_string() })?;
+        let mut document = serde_json::Deserializer::from_str(s);
+        let f: PlatformFile = serde_path_to_error::deserialize(&mut document).map_err(|e| {
+            let key = key_of(e.path());
+            Error::Syntax { format: "JSON", message: format!("{key}{}", e.inner()) }
+        })?;
+        document.end().map_err(|e| Error::Syntax { format: "JSON", message: e.to_string() })?;
         Self::from_file(f)
     }
 
@@ -630,9 +650,10 @@ fn home_pose(h: Option<HomeFile>) -> Result<Pose> {
     Ok(Pose::from_xyz_rpy(h.position[0], h.position[1], h.position[2], r, p, y))
 }
 
-/// One line: `at line L, column C: message` (toml's own Display spans several lines).
-fn toml_message(src: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().trim().replace('\n', "; ");
+/// One line: `at line L, column C: KEY: message` (toml's own Display spans several lines);
+/// the key where the document parsed but a value does not fit the platform file.
+fn toml_message(src: &str, e: &toml::de::Error, path: Option<&serde_path_to_error::Path>) -> String {
+    let msg = format!("{}{}", path.map(key_of).unwrap_or_default(), e.message().trim().replace('\n', "; "));
     match e.span() {
         Some(span) => {
             let before = &src[..span.start.min(src.len())];
@@ -642,6 +663,13 @@ fn toml_message(src: &str, e: &toml::de::Error) -> String {
         }
         None => msg,
     }
+}
+
+/// `KEY: ` for the key of a platform file at `path` (`payload.com[2]: `), nothing at the
+/// top level.
+fn key_of(path: &serde_path_to_error::Path) -> String {
+    let key = path.to_string();
+    if key == "." { String::new() } else { format!("{key}: ") }
 }
 
 fn six_points(field: &str, pts: &[[f64; 3]]) -> Result<[Vec3; 6]> {
