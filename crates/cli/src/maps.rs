@@ -36,8 +36,8 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt64Type};
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, UInt64Array};
 use arrow_schema::{DataType, SchemaRef};
-use parquet::arrow::ProjectionMask;
 use parquet::arrow::arrow_reader::{ArrowReaderMetadata, ArrowReaderOptions, ParquetRecordBatchReaderBuilder};
+use parquet::arrow::{ARROW_SCHEMA_META_KEY, ProjectionMask};
 use rayon::prelude::*;
 use stewart_vib::{Column, ColumnType, FrameChoice, Grid, METADATA_PREFIX, Platform, Shard};
 
@@ -183,6 +183,8 @@ impl MapFile {
             )));
         }
         let checked = pages::verify(&file, reader.metadata()).map_err(|d| anyhow!("{q}: damaged: {d}"))?;
+        copies_agree(&q, reader.metadata(), &keys)?;
+        row_groups_agree(&q, reader.metadata())?;
         let get = |key: &str| -> Result<&str> {
             keys.iter().find(|(k, _)| k.strip_prefix(METADATA_PREFIX) == Some(key)).map(|(_, v)| v.as_str()).ok_or_else(
                 || {
@@ -202,7 +204,11 @@ impl MapFile {
         let grid = Grid::parse(grid_text, platform.home()).map_err(|e| bad("grid", grid_text, &e))?;
         let poses = get("grid_poses")?;
         if poses.parse::<u64>().ok() != Some(grid.pose_count()) {
-            return Err(bad("grid_poses", poses, &format_args!("is not the grid's {} poses", grid.pose_count())));
+            return Err(bad(
+                "grid_poses",
+                poses,
+                &format_args!("is not the {} poses of its {METADATA_PREFIX}grid", grid.pose_count()),
+            ));
         }
         let frame_text = get("frame")?;
         let frame: FrameChoice = frame_text.parse().map_err(|e| bad("frame", frame_text, &e))?;
@@ -215,7 +221,10 @@ impl MapFile {
             return Err(bad(
                 "pose_ids",
                 ids_text,
-                &format_args!("is not shard {shard} of the grid, pose ids {}..{}", want.start, want.end),
+                &format_args!(
+                    "is not shard {shard} (its {METADATA_PREFIX}shard) of the grid, pose ids {}..{}",
+                    want.start, want.end
+                ),
             ));
         }
         let columns_text = get("columns")?;
@@ -335,6 +344,79 @@ impl MapFile {
             .with_context(|| format!("{}: could not read the rows", quoted(&self.path)))?;
         Ok(FileBatches { file: self, reader, next_id: self.pose_ids.start })
     }
+}
+
+/// The footer's `stewart_vib.*` keys and their copy on the embedded Arrow schema (every map
+/// the sweep writes has both) are the same. The footer has no checksum of its own: a bit
+/// flipped in a key's value (a digit of the platform's damping, say) would otherwise be read
+/// as another map, so a key whose two copies differ is damage (exit status 1). A file
+/// without an embedded Arrow schema has one copy, read as it is.
+fn copies_agree(q: &str, metadata: &parquet::file::metadata::ParquetMetaData, keys: &[(String, String)]) -> Result<()> {
+    use std::collections::BTreeMap;
+    let footer = metadata.file_metadata();
+    let Some(arrow) = footer.key_value_metadata().and_then(|kv| kv.iter().find(|kv| kv.key == ARROW_SCHEMA_META_KEY))
+    else {
+        return Ok(());
+    };
+    // the embedded schema alone (the reader's schema has the footer's keys where both have one)
+    let embedded =
+        parquet::arrow::parquet_to_arrow_schema(footer.schema_descr(), Some(&vec![arrow.clone()])).map_err(|e| {
+            anyhow!("{q}: damaged: its embedded Arrow schema ({ARROW_SCHEMA_META_KEY}) cannot be read ({e})")
+        })?;
+    let copy: BTreeMap<&str, &str> = embedded
+        .metadata()
+        .iter()
+        .filter(|(k, _)| k.starts_with(METADATA_PREFIX))
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    let own: BTreeMap<&str, &str> = keys.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+    if copy == own {
+        return Ok(());
+    }
+    let key = own.keys().chain(copy.keys()).find(|k| own.get(*k) != copy.get(*k)).copied().unwrap_or_default();
+    let json = |s: &str| serde_json::from_str::<serde_json::Value>(s).ok();
+    let what = match (own.get(key), copy.get(key)) {
+        (Some(a), Some(b)) if a.len().max(b.len()) > 200 => match (json(a), json(b)) {
+            (Some(x), Some(y)) => match first_difference(&y, &x, String::new()) {
+                Some((path, on_schema, in_footer)) => {
+                    format!("{in_footer} at {path}, but {on_schema} on its Arrow schema")
+                }
+                None => "another value than on its Arrow schema".to_owned(),
+            },
+            _ => "another value than on its Arrow schema".to_owned(),
+        },
+        (Some(a), Some(b)) => format!("{a:?}, but {b:?} on its Arrow schema"),
+        (Some(_), None) => "in its footer, not on its Arrow schema".to_owned(),
+        (None, _) => "on its Arrow schema, not in its footer".to_owned(),
+    };
+    bail!("{q}: damaged: its footer key {key} is {what}; one of the two copies was changed after the file was written")
+}
+
+/// The row groups' row counts add up to the file's, and every column chunk holds one
+/// value per row of its group: a damaged count in the footer is an error here (exit status
+/// 1), not a sum that overflows in the Parquet reader (a panic in a build with overflow
+/// checks) or rows read from the wrong place.
+fn row_groups_agree(q: &str, metadata: &parquet::file::metadata::ParquetMetaData) -> Result<()> {
+    let rows = metadata.file_metadata().num_rows();
+    let mut sum: u64 = 0;
+    for (g, group) in metadata.row_groups().iter().enumerate() {
+        let n = u64::try_from(group.num_rows())
+            .map_err(|_| anyhow!("{q}: damaged: row group {g} has {} rows in its footer", group.num_rows()))?;
+        for c in group.columns() {
+            if c.num_values() != group.num_rows() {
+                bail!(
+                    "{q}: damaged: column {}, row group {g}: {} values in the footer, but the row group has {n} rows",
+                    c.column_path().string(),
+                    c.num_values()
+                );
+            }
+        }
+        sum = sum.checked_add(n).ok_or_else(|| anyhow!("{q}: damaged: the row groups' row counts overflow"))?;
+    }
+    if i64::try_from(sum).ok() != Some(rows) {
+        bail!("{q}: damaged: its row groups hold {sum} rows, but its footer says {rows}");
+    }
+    Ok(())
 }
 
 /// Whether `file` starts with Parquet's magic `PAR1`.
@@ -999,7 +1081,8 @@ pub(crate) mod tests {
             (table, "no stewart_vib.grid key".into()),
             (
                 write_map(d, "ids.parquet", &p, GRID, shard(1, 3), &cols, set("pose_ids", "0..36")),
-                "stewart_vib.pose_ids \"0..36\": is not shard 1/3 of the grid, pose ids 0..35".into(),
+                "stewart_vib.pose_ids \"0..36\": is not shard 1/3 (its stewart_vib.shard) of the grid, pose ids 0..35"
+                    .into(),
             ),
             (
                 write_map(d, "poses.parquet", &p, GRID, shard(1, 3), &cols, set("grid_poses", "7")),

@@ -16,6 +16,11 @@ use crate::maps::{MapFile, Maps};
 
 /// `summary`: the report, or the JSON object, on stdout.
 pub(crate) fn run(args: &SummaryArgs) -> Result<()> {
+    print(&text(args)?)
+}
+
+/// What `summary` prints: the report, or the JSON object.
+pub(crate) fn text(args: &SummaryArgs) -> Result<String> {
     let maps = Maps::open(&args.maps)?;
     maps.check_complete()?;
     let summary = summarise(&maps)?;
@@ -39,7 +44,7 @@ pub(crate) fn run(args: &SummaryArgs) -> Result<()> {
     } else {
         summary.report(&basis, None)
     };
-    print(&text)
+    Ok(text)
 }
 
 /// The summary of every row of `maps` (in pose-id order): an error naming the columns the
