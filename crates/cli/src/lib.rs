@@ -13,6 +13,8 @@
 mod cli;
 mod commands;
 mod format;
+#[cfg(test)]
+mod fuzz;
 mod maps;
 mod output;
 mod pages;
