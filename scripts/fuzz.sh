@@ -10,8 +10,8 @@
 #   FUZZ_CASES=N   cases in all (default 1000000), shared among the tests as below (the
 #                  slow ones, a map written or read per case, get fewer)
 #
-# Prints, per test, the cases that passed (as the test counts them), the time and the
-# result, then the total; exits 1 if any test failed (its minimal failing case is in the log,
+# Prints, per test, the cases that passed (as the test counts them; 0 for a test that
+# failed), the time and the result, then the total; exits 1 if any test failed (its minimal failing case is in the log,
 # target/fuzz/NAME.log). Build: the dev profile, as the test command.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -68,15 +68,16 @@ for t in "${tests[@]}"; do
   cases=$((total * weight / weights))
   log="target/fuzz/${name##*::}.log"
   t0=$SECONDS
-  if PROPTEST_CASES=$cases PROPTEST_RNG_SEED=$seed cargo nextest run --locked -p "$package" \
-    -E "test(=$name)" --success-output immediate --failure-output immediate --no-fail-fast >"$log" 2>&1; then
+  # both packages in every run, as in the build above: the same features, nothing rebuilt
+  if PROPTEST_CASES=$cases PROPTEST_RNG_SEED=$seed cargo nextest run --locked -p stewart-vib-workspace -p stewart-sweep \
+    -E "package($package) & test(=$name)" --success-output immediate --failure-output immediate --no-fail-fast >"$log" 2>&1; then
     result=passed
   else
     result=FAILED
     failed=1
   fi
   # the cases each check counted as it passed ("NAME: N cases passed (seed S)")
-  ran=$(grep -o '[0-9]* cases passed' "$log" | awk '{s += $1} END {print s + 0}')
+  ran=$({ grep -o '[0-9]* cases passed' "$log" || true; } | awk '{s += $1} END {print s + 0}')
   all=$((all + ran))
   printf '%-70s %10d %8d  %s\n' "$name" "$ran" "$((SECONDS - t0))" "$result"
 done
