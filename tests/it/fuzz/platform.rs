@@ -548,3 +548,28 @@ fn regressions_found_by_the_generated_files() {
         "{e}"
     );
 }
+
+/// Found by scripts/fuzz.sh (seed 1): a table written as an array (`load = []`) was read as
+/// a table of its fields in order (here: a load of nothing); it is an error naming the key.
+#[test]
+fn a_table_written_as_an_array_is_an_error() {
+    let default = toml::to_string(&Platform::default_file()).unwrap();
+    let json = serde_json::to_string(&Platform::default_file()).unwrap();
+    for (text, is_toml, want) in [
+        (format!("load = []\n{default}"), true, "load: must be a table"),
+        (json.replacen('{', "{\"load\":[],", 1), false, "load: must be a table"),
+        (
+            json.replacen(
+                "\"home\":{\"position\":[0.0,0.0,0.6],\"rpy_deg\":[0.0,0.0,0.0]}",
+                "\"home\":[[0.0,0.0,0.6]]",
+                1,
+            ),
+            false,
+            "home: must be a table",
+        ),
+    ] {
+        let r = if is_toml { Platform::from_toml_str(&text) } else { Platform::from_json_str(&text) };
+        let e = r.unwrap_err().to_string();
+        assert!(e.starts_with(want), "{e}");
+    }
+}

@@ -114,7 +114,12 @@ fn value(v: &str, key: &str, open: &MapFile) -> Result<(), TestCaseError> {
         "grid_poses" => ensure!(v.parse::<u64>().ok() == Some(open.grid().pose_count()), "{v}"),
         "frame" => ensure!(v.parse::<FrameChoice>().ok() == Some(open.frame()), "{v}"),
         "shard" => ensure!(v.parse::<Shard>().ok() == Some(open.shard()), "{v}"),
-        "pose_ids" => ensure!(format!("{}..{}", open.pose_ids().start, open.pose_ids().end) == v, "{v}"),
+        "pose_ids" => {
+            // LO..HI as whole numbers (`00..10` is 0..10)
+            let (lo, hi) = v.split_once("..").unwrap();
+            let r = lo.parse::<u64>().unwrap()..hi.parse::<u64>().unwrap();
+            ensure!(open.pose_ids() == r, "{v}");
+        }
         "columns" => {
             let names: Vec<&str> = open.columns().iter().map(|c| c.name()).collect();
             ensure!(names.join(",") == v, "{v}");

@@ -542,6 +542,11 @@ impl Platform {
     /// document parses but not as a platform file).
     pub fn from_toml_str(s: &str) -> Result<Self> {
         let syntax = |message| Error::Syntax { format: "TOML", message };
+        let table: toml::Table = s.parse().map_err(|e| syntax(toml_message(s, &e, None)))?;
+        tables_are_tables(&toml::Value::Table(table), "", &|v| match v {
+            toml::Value::Table(t) => Some(t.iter().collect()),
+            _ => None,
+        })?;
         let document = toml::Deserializer::parse(s).map_err(|e| syntax(toml_message(s, &e, None)))?;
         let f: PlatformFile = serde_path_to_error::deserialize(document)
             .map_err(|e| syntax(toml_message(s, e.inner(), Some(e.path()))))?;
@@ -550,6 +555,12 @@ impl Platform {
 
     /// Parse a JSON platform file with the same fields (errors as in TOML).
     pub fn from_json_str(s: &str) -> Result<Self> {
+        if let Ok(value) = serde_json::from_str::<serde_json::Value>(s) {
+            tables_are_tables(&value, "", &|v| match v {
+                serde_json::Value::Object(t) => Some(t.iter().collect()),
+                _ => None,
+            })?;
+        }
         let mut document = serde_json::Deserializer::from_str(s);
         let f: PlatformFile = serde_path_to_error::deserialize(&mut document).map_err(|e| {
             let key = key_of(e.path());
@@ -663,6 +674,49 @@ fn toml_message(src: &str, e: &toml::de::Error, path: Option<&serde_path_to_erro
         }
         None => msg,
     }
+}
+
+/// The platform file's tables: a value of another type there is an error naming the key
+/// (serde would read a table from an array of its fields in order, `load = []` as a load of
+/// nothing).
+const TABLES: [&str; 14] = [
+    "",
+    "geometry",
+    "geometry.symmetric",
+    "payload",
+    "legs",
+    "legs.mass",
+    "legs.mass.lower",
+    "legs.mass.upper",
+    "legs.actuator",
+    "home",
+    "joints",
+    "joints.base",
+    "joints.platform",
+    "load",
+];
+
+/// Every table of the schema present in the document `v` (at `path`) is a table (`entries`
+/// gives a table's entries, `None` for any other value; a document that is not a table is
+/// left to the parser's own error).
+fn tables_are_tables<V>(v: &V, path: &str, entries: &dyn Fn(&V) -> Option<Vec<(&String, &V)>>) -> Result<()> {
+    let Some(children) = entries(v) else {
+        if path.is_empty() {
+            return Ok(());
+        }
+        return Err(Error::invalid(
+            path,
+            "a value that is not a table",
+            "must be a table of its keys (a TOML table or inline { ... }, a JSON object)",
+        ));
+    };
+    for (k, child) in children {
+        let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+        if TABLES.contains(&p.as_str()) {
+            tables_are_tables(child, &p, entries)?;
+        }
+    }
+    Ok(())
 }
 
 /// `KEY: ` for the key of a platform file at `path` (`payload.com[2]: `), nothing at the
