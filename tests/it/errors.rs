@@ -255,11 +255,11 @@ fn grid_values_are_by_index_and_in_c_order() {
     assert_eq!(c[1], [-0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
     assert_eq!(c[2], [0.0, 0.0, 0.6, 0.0, 0.0, 0.0]);
     assert_eq!(c[5], [0.1, 0.0, 0.6, 0.0, 0.0, 10.0]);
-    // by index: the 7th of 0:0.7:8 is exactly 0.6, not an accumulated 0.1+…
+    // by index: the 7th of 0:0.7:8 is 0.6, not an accumulated 0.1+… (see grid.rs)
     let g = Grid::parse("x=0:0.7:8", &home).unwrap();
-    assert_eq!(g.coordinates_deg(6)[0], 0.7 * 6.0 / 7.0);
+    assert_eq!(g.coordinates_deg(6)[0], 0.6);
     // every axis, ids past 2³² (64-bit division there): the index of each axis from the id
-    // by counting through the strides, and each value `start + (stop − start)·i/(n − 1)`
+    // by counting through the strides, and each value the axis's value there
     let g = Grid::parse("x=-1:1:7,y=0.25,z=0.5:0.7:1013,roll=-3:3:3,pitch=-2:2:65537,yaw=0:5:11", &home).unwrap();
     let counts: Vec<u64> = g.axes().iter().map(|a| a.count).collect();
     let strides: Vec<u64> = (0..6).map(|i| counts[i + 1..].iter().product()).collect();
@@ -271,7 +271,7 @@ fn grid_values_are_by_index_and_in_c_order() {
             .map(|i| {
                 let a = &g.axes()[i];
                 let k = (id / strides[i]) % counts[i];
-                if a.count == 1 { a.start } else { a.start + (a.stop - a.start) * (k as f64) / ((a.count - 1) as f64) }
+                a.value(k)
             })
             .collect();
         assert_eq!(g.coordinates_deg(id).to_vec(), want, "id {id}");

@@ -7,6 +7,7 @@ mod common;
 mod docs;
 mod errors;
 mod frames;
+mod grid;
 mod inertia;
 mod integration;
 mod kernel;

@@ -1,19 +1,23 @@
 //! Pose grids (`x=-0.1:0.1:41,y=0,yaw=-10:10:5`), pose ids and shards.
 //!
 //! Axes `x y z` (m) and `roll pitch yaw` (deg). `start:stop:count` is inclusive and
-//! evaluated by index, `start + (stop − start)·i/(count − 1)`; a single value pins the
+//! evaluated by index: value `i` is the double nearest to the grid written in decimal,
+//! `start + (stop − start)·i/(count − 1)` computed exactly (see `decimal.rs`), so the ends
+//! are exact, every value is finite and `-0.1:0.1:5` holds `-0.05`; a single value pins the
 //! axis; unnamed axes stay at the home pose. Pose ids run in C order over
 //! `x, y, z, roll, pitch, yaw` (yaw fastest).
 
 use std::fmt;
 use std::ops::Range;
 use std::str::FromStr;
+use std::sync::{Arc, OnceLock};
 
+use super::decimal::Plan;
 use crate::error::{Error, Result};
 use crate::pose::{AXES, Pose};
 
 /// One axis of a grid: `count` values from `start` to `stop` inclusive.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy)]
 #[non_exhaustive]
 pub struct Axis {
     /// First value (m or deg).
@@ -24,20 +28,57 @@ pub struct Axis {
     pub count: u64,
     /// Whether the axis was named in the spec (otherwise it holds the home value).
     pub named: bool,
+    /// `start`, `stop` and `count` prepared for [`Axis::value`] (remade there if the fields
+    /// changed since).
+    plan: Plan,
 }
 
 impl Axis {
+    fn new(start: f64, stop: f64, count: u64, named: bool) -> Self {
+        Axis { start, stop, count, named, plan: Plan::new(start, stop, count) }
+    }
+
     /// A pinned axis.
     pub fn fixed(v: f64) -> Self {
-        Axis { start: v, stop: v, count: 1, named: false }
+        Axis::new(v, v, 1, false)
     }
-    /// Value `i`, by index (never by accumulating a step).
+
+    /// Value `i`, by index (never by accumulating a step): the double nearest to
+    /// `start + (stop − start)·i/(count − 1)` computed exactly with `start` and `stop` as the
+    /// decimals they print as (ties to even). So `start` and `stop` are the ends exactly,
+    /// every value lies between them (finite, even for `0:1e308:3`) and the values are
+    /// monotonic; a value that is a short decimal prints as one:
+    ///
+    /// ```
+    /// # use stewart_vib::{Grid, Platform};
+    /// let grid = Grid::parse("x=-0.1:0.1:5,y=0:1:11", Platform::default().home()).unwrap();
+    /// let x: Vec<f64> = (0..5).map(|i| grid.axes()[0].value(i)).collect();
+    /// assert_eq!(x, [-0.1, -0.05, 0.0, 0.05, 0.1]); // not -0.04999999999999999
+    /// assert_eq!(grid.axes()[1].value(3).to_string(), "0.3"); // not 0.30000000000000004
+    /// ```
     pub fn value(&self, i: u64) -> f64 {
-        if self.count <= 1 {
-            self.start
+        if self.plan.is_for(self.start, self.stop, self.count) {
+            self.plan.value(i)
         } else {
-            self.start + (self.stop - self.start) * (i as f64) / ((self.count - 1) as f64)
+            Plan::new(self.start, self.stop, self.count).value(i)
         }
+    }
+}
+
+impl PartialEq for Axis {
+    fn eq(&self, other: &Self) -> bool {
+        (self.start, self.stop, self.count, self.named) == (other.start, other.stop, other.count, other.named)
+    }
+}
+
+impl fmt::Debug for Axis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Axis")
+            .field("start", &self.start)
+            .field("stop", &self.stop)
+            .field("count", &self.count)
+            .field("named", &self.named)
+            .finish_non_exhaustive()
     }
 }
 
@@ -48,11 +89,29 @@ impl Axis {
 /// let grid = Grid::parse("x=-0.1:0.1:3", Platform::default().home()).unwrap();
 /// grid.axes()[0].count = 0; // a shared reference: no way to a zero count
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct Grid {
     /// `x, y, z` in m, `roll, pitch, yaw` in degrees.
     axes: [Axis; 6],
     spec: String,
+    /// Each axis's values ([`Axis::value`]), for axes of at most [`TABLE_VALUES`] values
+    /// (empty otherwise), made on first use: the sweep's coordinates by lookup.
+    tables: OnceLock<Arc<[Box<[f64]>; 6]>>,
+}
+
+/// The most values of an axis [`Grid::coordinates_deg`] keeps in a table (32 KiB).
+const TABLE_VALUES: u64 = 4096;
+
+impl PartialEq for Grid {
+    fn eq(&self, other: &Self) -> bool {
+        (&self.axes, &self.spec) == (&other.axes, &other.spec)
+    }
+}
+
+impl fmt::Debug for Grid {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Grid").field("axes", &self.axes).field("spec", &self.spec).finish_non_exhaustive()
+    }
 }
 
 impl Grid {
@@ -85,7 +144,7 @@ impl Grid {
                 axes[idx] = parse_axis(name, val.trim())?;
             }
         }
-        let g = Grid { axes, spec: trimmed.to_owned() };
+        let g = Grid { axes, spec: trimmed.to_owned(), tables: OnceLock::new() };
         g.checked_len()?;
         Ok(g)
     }
@@ -128,12 +187,23 @@ impl Grid {
 
     /// The grid coordinates of pose `id`: `[x, y, z]` in m, `[roll, pitch, yaw]` in deg.
     pub fn coordinates_deg(&self, id: u64) -> [f64; 6] {
+        let tables = self.tables.get_or_init(|| {
+            Arc::new(std::array::from_fn(|i| {
+                let a = &self.axes[i];
+                if a.count > 1 && a.count <= TABLE_VALUES {
+                    (0..a.count).map(|k| a.value(k)).collect()
+                } else {
+                    [].into()
+                }
+            }))
+        });
         let mut rem = id;
         let mut out = [0.0; 6];
         for i in (0..6).rev() {
             let a = &self.axes[i];
             // the same values as `a.value(rem % c)` with `rem /= c` on every axis, cheaper:
-            // single-valued axes divide by nothing, and 32-bit division where it fits
+            // single-valued axes divide by nothing, 32-bit division where it fits, and the
+            // values of an axis looked up in its table
             out[i] = if a.count == 1 {
                 a.start
             } else {
@@ -142,7 +212,10 @@ impl Grid {
                     _ => (rem / a.count, rem % a.count),
                 };
                 rem = q;
-                a.value(r)
+                match tables[i].get(r as usize) {
+                    Some(&v) => v,
+                    None => a.value(r),
+                }
             };
         }
         out
@@ -208,7 +281,10 @@ fn parse_num(axis: &str, s: &str) -> Result<f64> {
 fn parse_axis(name: &str, val: &str) -> Result<Axis> {
     let parts: Vec<&str> = val.split(':').collect();
     match parts.as_slice() {
-        [v] => Ok(Axis { named: true, ..Axis::fixed(parse_num(name, v)?) }),
+        [v] => {
+            let v = parse_num(name, v)?;
+            Ok(Axis::new(v, v, 1, true))
+        }
         [a, b, c] => {
             let (start, stop) = (parse_num(name, a)?, parse_num(name, b)?);
             let count: u64 = c.trim().parse().map_err(|_| {
@@ -224,7 +300,7 @@ fn parse_axis(name: &str, val: &str) -> Result<Axis> {
                     "count 1 needs start == stop (or write a single value)",
                 ));
             }
-            Ok(Axis { start, stop, count, named: true })
+            Ok(Axis::new(start, stop, count, true))
         }
         _ => Err(Error::invalid(format!("grid axis {name}"), format!("{val:?}"), "must be VALUE or START:STOP:COUNT")),
     }

@@ -3,6 +3,7 @@
 //! file carries, and the mergeable summary of a sweep.
 
 pub(crate) mod columns;
+mod decimal;
 pub(crate) mod evaluator;
 pub(crate) mod grid;
 pub(crate) mod metadata;
