@@ -230,8 +230,8 @@ fn grid_index(name: &str, axis: &Axis, v: f64) -> Result<u64, String> {
             Err(format!("the grid's {name} axis has {spec}; {v} is not on it"))
         };
     }
-    let step = (axis.stop - axis.start) / (axis.count - 1) as f64;
     let last = (axis.count - 1) as f64;
+    let step = axis.stop / last - axis.start / last; // finite for any finite ends
     let nearest = ((v - axis.start) / step).round().clamp(0.0, last) as u64;
     if (axis.value(nearest) - v).abs() <= 1e-6 * step.abs() {
         return Ok(nearest);
@@ -366,9 +366,18 @@ impl Accumulator {
     }
 }
 
-/// An axis's value at a fractional index (the grid's own formula at whole indices).
+/// An axis's value at a fractional index: the grid's own value at a whole index, linear
+/// between and beyond (the ends weighted, so that no difference of two huge ends overflows).
 fn linear(a: &Axis, i: f64) -> f64 {
-    if a.count <= 1 { a.start } else { a.start + (a.stop - a.start) * i / (a.count - 1) as f64 }
+    let last = a.count.saturating_sub(1) as f64;
+    if a.count <= 1 {
+        a.start
+    } else if i.fract() == 0.0 && (0.0..=last).contains(&i) {
+        a.value(i as u64)
+    } else {
+        let t = i / last;
+        a.start * (1.0 - t) + a.stop * t
+    }
 }
 
 #[cfg(test)]
