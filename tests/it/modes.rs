@@ -7,19 +7,70 @@ use stewart_vib::{
 
 use crate::common::{assert_close, default_with_xi_scale, random_platform, random_pose, rng};
 
+/// The default platform at its home pose computed here from its description (README, *The
+/// platform file*), without the crate's model: joints of the symmetric generator, leg unit
+/// vectors, wrenches `(a × u; u)`, `K = Σ k w wᵀ`, the spatial inertia `N` in the base frame,
+/// `μ²` of `K s = μ² N s` by a Cholesky factor of `N` and nalgebra's symmetric eigenvalues,
+/// and for proportional damping (`δ = ξ k`) `ζ = ξμ/2` and the margin `ξ²μ₁² − 4`: legs,
+/// `f_min`, `ζ_min` and margin.
+fn default_platform_at_home_by_hand() -> ([f64; 6], f64, f64, f64) {
+    use stewart_vib::nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+    let (rb, rp, gap_b, gap_p) = (0.5, 0.3, 20f64.to_radians(), 20f64.to_radians());
+    let (mass, com, inertia) =
+        (50.0, Vector3::new(0.0, 0.0, 0.05), Matrix3::from_diagonal(&Vector3::new(2.0, 2.0, 3.5)));
+    let (k, delta, home) = (2.0e7, 8.0e4, Vector3::new(0.0, 0.0, 0.6));
+    let mut legs = [0.0; 6];
+    let mut kk = Matrix6::zeros();
+    for pair in 0..3 {
+        for (j, sign) in [-1.0, 1.0].into_iter().enumerate() {
+            // base pair at 120k° ± gap_b/2, its legs to the platform joints at 120k° ± (60° − gap_p/2)
+            let tb = (120.0 * f64::from(pair)).to_radians() + sign * gap_b / 2.0;
+            let tp = (120.0 * f64::from(pair)).to_radians() + sign * (60f64.to_radians() - gap_p / 2.0);
+            let a = Vector3::new(rb * tb.cos(), rb * tb.sin(), 0.0);
+            let b = home + Vector3::new(rp * tp.cos(), rp * tp.sin(), 0.0);
+            let leg = b - a;
+            legs[2 * pair as usize + j] = leg.norm();
+            let u = leg / leg.norm();
+            let m = a.cross(&u);
+            let w = Vector6::new(m.x, m.y, m.z, u.x, u.y, u.z);
+            kk += k * w * w.transpose();
+        }
+    }
+    // N = [[Ic − m C², m C], [m Cᵀ, m I]] with C = [c]×, c the centre of mass at home
+    let c = home + com;
+    let cx = Matrix3::new(0.0, -c.z, c.y, c.z, 0.0, -c.x, -c.y, c.x, 0.0);
+    let mut n = Matrix6::zeros();
+    n.fixed_view_mut::<3, 3>(0, 0).copy_from(&(inertia - mass * cx * cx));
+    n.fixed_view_mut::<3, 3>(0, 3).copy_from(&(mass * cx));
+    n.fixed_view_mut::<3, 3>(3, 0).copy_from(&(mass * cx.transpose()));
+    n.fixed_view_mut::<3, 3>(3, 3).copy_from(&(mass * Matrix3::identity()));
+    let l_inv = n.cholesky().unwrap().l().try_inverse().unwrap();
+    let sym = l_inv * kk * l_inv.transpose();
+    let mu2 = (sym + sym.transpose()).scale(0.5).symmetric_eigenvalues().min();
+    let (mu, xi) = (mu2.sqrt(), delta / k);
+    (legs, mu / (2.0 * std::f64::consts::PI), xi * mu / 2.0, xi * xi * mu2 - 4.0)
+}
+
 #[test]
-fn default_platform_at_home_matches_the_design_numbers() {
-    // the default platform (README, *The platform file*) at its home pose, to the digits given (fixed
-    // regression values): legs 0.6857 m, f_min = 83.12 Hz, ζ_min = 1.0446, margin = 0.364
+fn default_platform_at_home_matches_the_model_computed_by_hand() {
+    let (legs, f_min, zeta_min, margin) = default_platform_at_home_by_hand();
     let p = Platform::default();
     let a = p.analyze(p.home(), FrameChoice::Com).unwrap();
-    for l in a.legs.lengths {
-        assert!((l - 0.6857).abs() < 5e-5, "leg {l}");
+    for (l, want) in a.legs.lengths.iter().zip(legs) {
+        assert_close(*l, want, 1e-12, 0.0, "leg length");
     }
-    assert!((a.modes.frequencies_hz()[0] - 83.12).abs() < 0.005);
-    assert!((a.damped.zeta_min() - 1.0446).abs() < 5e-5);
-    assert!((a.overdamping.margin.unwrap() - 0.364).abs() < 5e-4);
+    assert_close(a.modes.frequencies_hz()[0], f_min, 1e-9, 0.0, "f_min");
+    assert_close(a.damped.zeta_min(), zeta_min, 1e-9, 0.0, "zeta_min");
+    assert_close(a.overdamping.margin.unwrap(), margin, 1e-8, 0.0, "margin");
     assert!(a.overdamping.overdamped && a.reachable && !a.singular);
+    // the README's numbers are these, to the digits it gives
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let said = format!(
+        "legs are {:.4} m long, `f_min = {f_min:.2} Hz`, `zeta_min = {zeta_min:.4}` and `margin = {margin:.3}`",
+        legs[0]
+    );
+    assert!(legs.iter().all(|l| format!("{l:.4}") == format!("{:.4}", legs[0])));
+    assert!(readme.replace('\n', " ").contains(&said), "the README does not say: {said}");
 }
 
 #[test]

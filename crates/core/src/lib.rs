@@ -33,7 +33,10 @@
 //! let platform = Platform::default();
 //! let a = platform.analyze(platform.home(), FrameChoice::Com).unwrap();
 //! let f_min = a.modes.frequencies_hz()[0];
-//! assert!((f_min - 83.12).abs() < 0.01);
+//! // μ² solve K s = μ² N s: the eigenvalues of L⁻¹ K L⁻ᵀ, N = L Lᵀ
+//! let l_inv = a.inertia.cholesky().unwrap().l().try_inverse().unwrap();
+//! let mu2 = (l_inv * a.stiffness * l_inv.transpose()).symmetric_eigenvalues().min();
+//! assert!((f_min - mu2.sqrt() / std::f64::consts::TAU).abs() < 1e-9 * f_min);
 //! assert!(a.overdamping.overdamped);
 //! ```
 

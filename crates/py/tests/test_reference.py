@@ -4,6 +4,8 @@ kind of frame, frequencies vs `scipy.linalg.eigh(K, N)`, the 12 damped eigenvalu
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from generators import random_frame, random_platform_dict, random_pose
@@ -114,18 +116,36 @@ def test_twelve_eigenvalues_match_first_order_form(rng, damping):
                 assert modes.zeta_min == pytest.approx((-upper.real / np.abs(upper)).min(), rel=1e-7)
 
 
-def test_default_platform_at_home_matches_design_numbers():
-    """The default platform (README, *The platform file*) at its home pose, to the digits given:
-    legs 0.6857 m, f_min 83.12 Hz, ζ_min 1.0446, margin 0.364 (fixed regression values)."""
+def test_default_platform_at_home_matches_reference_and_the_readme():
+    """The default platform at its home pose against the reference model of its file's
+    values: legs, f_min (generalised eigh), ζ_min (ξμ₁/2, proportional damping), margin
+    (ξ²μ₁² − 4); and the README's numbers (*The platform file*) are the reference's, to the
+    digits it gives."""
     p = sv.Platform.default()
+    d = p.to_dict()
+    m = ref.Model.from_dict(d)
+    pose = [*d["home"]["position"], *np.radians(d["home"]["rpy_deg"])]  # the file's home
     home = p.home
-    assert_allclose(p.leg_lengths(home), 0.6857, atol=5e-5)
+    legs = ref.leg_lengths(m, pose)
+    k, _, n = ref.matrices(m, pose, "base")
+    mu = ref.frequencies_rad_s(k, n)[0]
+    xi = float(m.delta[0] / m.k[0])
+    assert np.all(m.delta == xi * m.k)  # proportional
+    f_min, zeta_min, margin = mu / (2 * np.pi), xi * mu / 2, xi**2 * mu**2 - 4
+    assert_allclose(p.leg_lengths(home), legs, rtol=1e-12)
     modes = p.modes(home)
-    assert modes.frequencies_hz[0] == pytest.approx(83.12, abs=0.005)
-    assert modes.zeta_min == pytest.approx(1.0446, abs=5e-5)
+    assert modes.frequencies_hz[0] == pytest.approx(f_min, rel=1e-9)
+    assert modes.zeta_min == pytest.approx(zeta_min, rel=1e-9)
     o = p.overdamping(home)
-    assert o.margin == pytest.approx(0.364, abs=5e-4)
-    assert o.overdamped
+    assert o.margin == pytest.approx(margin, rel=1e-8)
+    assert o.overdamped and margin > 0
+    readme = (Path(__file__).resolve().parents[3] / "README.md").read_text().replace("\n", " ")
+    said = (
+        f"legs are {legs[0]:.4f} m long, `f_min = {f_min:.2f} Hz`, `zeta_min = {zeta_min:.4f}` and "
+        f"`margin = {margin:.3f}`"
+    )
+    assert len({f"{x:.4f}" for x in legs}) == 1
+    assert said in readme, f"the README does not say: {said}"
 
 
 @pytest.mark.parametrize("damping", DAMPINGS)

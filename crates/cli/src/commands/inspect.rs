@@ -442,10 +442,18 @@ mod tests {
         let a = analyze(&p, &c, FrameChoice::Com).unwrap();
         let text = report(&p, &c, FrameChoice::Com, &a).unwrap();
         assert!(text.contains("OVER-DAMPED"), "{text}");
-        assert!(text.contains("83.12"), "{text}");
+        // the first mode's line shows the analysis's f_min and zeta (the values themselves
+        // are checked against an independent computation in tests/it/modes.rs)
+        let first = text.lines().find(|l| l.trim_start().starts_with("1  f ")).unwrap_or_else(|| panic!("{text}"));
+        let words: Vec<&str> = first.split_whitespace().collect();
+        assert_eq!(words[2].parse::<f64>().unwrap(), (a.modes.frequencies_hz()[0] * 1e4).round() / 1e4, "{first}");
+        assert_eq!(words[5].parse::<f64>().unwrap(), (a.damped.damping_ratios[0] * 1e4).round() / 1e4, "{first}");
+        let margin = a.overdamping.margin.unwrap();
+        assert!(text.contains(&format!("margin  {margin:.6}  (xi^2 mu_min^2 - 4")), "{text}");
         let j = to_json(&p, &c, FrameChoice::Com, &a).unwrap();
         assert_eq!(j["eigenvalues"].as_array().unwrap().len(), 12);
         assert_eq!(j["stiffness"].as_array().unwrap().len(), 6);
-        assert!((j["margin"].as_f64().unwrap() - 0.364).abs() < 1e-3);
+        assert_eq!(j["margin"].as_f64(), Some(margin));
+        assert_eq!(j["frequencies_hz"][0].as_f64(), Some(a.modes.frequencies_hz()[0]));
     }
 }

@@ -177,7 +177,8 @@ mod tests {
         let home: Vec<&str> = lines[1].split(',').collect();
         assert_eq!(home.len(), cols.len());
         assert_eq!(home[7], "true");
-        let f_min: f64 = home[9].parse().unwrap();
-        assert!((f_min - 83.12).abs() < 0.01);
+        // the analysis's value, to the last bit (shortest round-trip text)
+        assert_eq!(cols[9], Column::named("f_min_hz").unwrap());
+        assert_eq!(home[9].parse::<f64>().unwrap(), rows[0].values.as_ref().unwrap().f_min_hz.unwrap());
     }
 }

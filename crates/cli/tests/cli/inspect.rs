@@ -80,12 +80,10 @@ fn json_equals_the_core_library() {
     check(&p, &[], "yaw=4", [0.0, 0.0, 0.6, 0.0, 0.0, 4.0], "com");
     check(&p, &[], "z=0.95", [0.0, 0.0, 0.95, 0.0, 0.0, 0.0], "com");
     assert_eq!(json(&["--pose", "z=0.95"])["reachable"].as_bool(), Some(false));
-    // home: the default platform's f_min 83.12 Hz and margin 0.364, to the digits given (the same values the
-    // core and Python tests pin)
-    let home = json(&[]);
-    assert!((floats(&home["frequencies_hz"])[0] - 83.12).abs() < 0.005);
-    assert!((home["margin"].as_f64().unwrap() - 0.364).abs() < 0.0005);
-    assert_eq!(home["overdamped"].as_bool(), Some(true));
+    // home (no --pose): the home pose, the library's values there (which tests/it/modes.rs
+    // checks against an independent computation)
+    check(&p, &[], "", [0.0, 0.0, 0.6, 0.0, 0.0, 0.0], "com");
+    assert_eq!(json(&[])["overdamped"].as_bool(), Some(true));
 }
 
 #[test]

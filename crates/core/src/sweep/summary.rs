@@ -656,12 +656,13 @@ mod row_tests {
         let e = Evaluator::reference(Platform::default(), FrameChoice::Com);
         let home = e.evaluate(0, &Pose::from_xyz_rpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0)).unwrap();
         let far = e.evaluate(1, &Pose::from_xyz_rpy(0.0, 0.0, 2.0, 0.0, 0.0, 0.0)).unwrap();
+        let home_margin = home.values.as_ref().unwrap().margin.unwrap();
         let mut s = Summary::default();
         s.add_all(&[home, far]);
         assert_eq!((s.poses, s.reachable, s.overdamped, s.singular), (2, 1, 1, 0));
-        // the default platform at its home pose has margin 0.364 (the value tests/it/modes.rs pins)
+        // the smallest margin is the reachable home's
         let m = s.min_margin.unwrap();
-        assert!((m.value - 0.364).abs() < 5e-4 && m.pose_id == 0, "{m:?}");
+        assert_eq!((m.value, m.pose_id), (home_margin, 0), "{m:?}");
         assert!(s.max_xi_req.unwrap().value < 0.004, "over-damped at home: xi_req below xi");
     }
 
