@@ -1,7 +1,8 @@
 //! The command line (clap derive). The sweep is the default action; `summary`, `inspect`,
-//! `init`, `plot` and `certify` are subcommands. Structured arguments are typed (`Shard`, `FrameChoice`, the column
-//! set); the grid spec stays a string because its unnamed axes come from the platform's
-//! home pose, which is only known once `--platform` has been read.
+//! `init`, `plot`, `certify`, `verify` and `merge` are subcommands. Structured arguments
+//! are typed (`Shard`, `FrameChoice`, the column set); the grid spec stays a string because
+//! its unnamed axes come from the platform's home pose, which is only known once
+//! `--platform` has been read.
 
 use std::path::PathBuf;
 
@@ -58,6 +59,11 @@ pub(crate) enum Command {
     /// Check map files: every page's checksum, the footers, and that the files cover their
     /// grid exactly once. One line per file; exit status 0 only when all is well.
     Verify(VerifyArgs),
+    /// Merge the shards of one sweep into one map file: the files are verified (every
+    /// page's checksum, the footers, the grid covered exactly once), the footer is kept
+    /// with `shard` and `pose_ids` those of the whole, and the file appears only when
+    /// complete. The result is what one sweep of the whole grid writes.
+    Merge(MergeArgs),
     /// Print the completion script of a shell (bash, zsh, fish, elvish or powershell), e.g.
     /// `source <(stewart-sweep completions bash)`.
     Completions(CompletionsArgs),
@@ -182,6 +188,24 @@ pub(crate) struct VerifyArgs {
     /// `summary` takes them.
     #[arg(value_name = "FILE|DIR|GLOB", required = true)]
     pub(crate) maps: Vec<PathBuf>,
+}
+
+/// `merge`.
+#[derive(Debug, Args)]
+pub(crate) struct MergeArgs {
+    /// The shards: Parquet map files, folders (every *.parquet below them) or glob
+    /// patterns, as `summary` takes them.
+    #[arg(value_name = "FILE|DIR|GLOB", required = true)]
+    pub(crate) maps: Vec<PathBuf>,
+    /// The merged map (Parquet); never one of the inputs.
+    #[arg(long, short, value_name = "PATH")]
+    pub(crate) out: PathBuf,
+    /// Compression of the merged map [default: zstd, as the sweep's].
+    #[arg(long, value_enum, value_name = "CODEC")]
+    pub(crate) compression: Option<Compression>,
+    /// No line on stderr when done.
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
 }
 
 /// `inspect`.

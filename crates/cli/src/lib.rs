@@ -1,6 +1,6 @@
 //! `stewart-sweep`: map the vibration and over-damping of a Stewart platform over its
-//! workspace (Parquet or CSV), summarise map files, inspect one pose, write a platform
-//! file, plot a map, or certify over-damping over a box of poses.
+//! workspace (Parquet or CSV), summarise, verify or merge map files, inspect one pose,
+//! write a platform file, plot a map, or certify over-damping over a box of poses.
 //!
 //! Exit status: 0 on success (and when the reader of stdout went away, as `head` does),
 //! 2 for bad input (a message naming the argument and the value), 128 + the signal when
@@ -111,6 +111,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Plot(args)) => commands::plot::run(&args),
         Some(Command::Certify(args)) => commands::certify::run(&args),
         Some(Command::Verify(args)) => commands::verify::run(&args),
+        Some(Command::Merge(args)) => commands::merge::run(&args),
         Some(Command::Completions(args)) => commands::shell::completions(&args),
         Some(Command::Man) => commands::shell::man(),
         None => commands::sweep::run(&cli.sweep),

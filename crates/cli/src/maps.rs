@@ -270,6 +270,11 @@ impl MapFile {
         &self.path
     }
 
+    /// Its footer's `stewart_vib.*` keys and their values, in the footer's order.
+    pub(crate) fn keys(&self) -> &[(String, String)] {
+        &self.keys
+    }
+
     /// The value of the footer key `stewart_vib.KEY` (`key` without the prefix).
     pub(crate) fn key(&self, key: &str) -> Option<&str> {
         self.keys.iter().find(|(k, _)| k.strip_prefix(METADATA_PREFIX) == Some(key)).map(|(_, v)| v.as_str())
@@ -411,7 +416,6 @@ pub(crate) struct MapBatch<'a> {
 
 impl MapBatch<'_> {
     /// The file it comes from.
-    #[allow(dead_code, reason = "for readers of the maps as one table (plot)")]
     pub(crate) fn file(&self) -> &MapFile {
         self.file
     }
@@ -433,7 +437,6 @@ impl MapBatch<'_> {
     }
 
     /// The Arrow record batch itself.
-    #[allow(dead_code, reason = "for readers of other columns (plot); the summary reads typed columns")]
     pub(crate) fn record_batch(&self) -> &RecordBatch {
         &self.batch
     }
@@ -607,10 +610,6 @@ impl Maps {
 
     /// The rows of every file, in pose-id order, as batches of `columns` (and `pose_id`), one
     /// file after another ([`MapFile::batches`]).
-    #[allow(
-        dead_code,
-        reason = "the reader of the maps as one table (plot); the summary reads file by file, in parallel"
-    )]
     pub(crate) fn batches<'a>(&'a self, columns: &'a [Column]) -> impl Iterator<Item = Result<MapBatch<'a>>> + 'a {
         self.files.iter().flat_map(move |f| -> Box<dyn Iterator<Item = Result<MapBatch<'a>>> + 'a> {
             match f.batches(columns) {

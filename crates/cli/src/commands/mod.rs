@@ -4,6 +4,7 @@
 pub(crate) mod certify;
 pub(crate) mod init;
 pub(crate) mod inspect;
+pub(crate) mod merge;
 mod metadata;
 pub(crate) mod plot;
 pub(crate) mod shell;

@@ -140,6 +140,64 @@ fn column_values(c: Column, rows: &[Row]) -> Values {
     }
 }
 
+/// A piece of the rows of map files read back (`merge`): the rows of `batches`, one after
+/// the other, of the columns named by `columns`, in that order, laid out as
+/// [`Parquet::prepare`] lays out rows, so that the encoder writes them as the sweep wrote
+/// them. An error names a column that is missing, not of its type, or null where it may not.
+pub(crate) fn piece_of_batches(columns: &[Column], batches: &[arrow_array::RecordBatch]) -> Result<Piece> {
+    use arrow_array::Array as _;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, UInt64Type};
+    let rows: usize = batches.iter().map(arrow_array::RecordBatch::num_rows).sum();
+    let values = columns
+        .iter()
+        .map(|c| {
+            let arrays = batches
+                .iter()
+                .map(|b| b.column_by_name(c.name()).with_context(|| format!("column {} was not read", c.name())))
+                .collect::<Result<Vec<_>>>()?;
+            let wrong = |a: &dyn arrow_array::Array| {
+                anyhow::anyhow!("column {} is of type {}, not {:?}", c.name(), a.data_type(), c.column_type())
+            };
+            // the definition levels (1 a value, 0 a null) if there is a null
+            let levels = arrays.iter().any(|a| a.null_count() > 0).then(|| {
+                arrays.iter().flat_map(|a| (0..a.len()).map(|k| i16::from(a.is_valid(k)))).collect::<Vec<_>>()
+            });
+            let mut out = match c.column_type() {
+                ColumnType::UInt64 => Values::Int(Vec::with_capacity(rows)),
+                ColumnType::Float64 => Values::Float(Vec::with_capacity(rows), None),
+                ColumnType::Boolean => Values::Bool(Vec::with_capacity(rows), None),
+            };
+            for a in &arrays {
+                match &mut out {
+                    Values::Int(v) => {
+                        let a = a.as_primitive_opt::<UInt64Type>().ok_or_else(|| wrong(a.as_ref()))?;
+                        if a.null_count() > 0 {
+                            anyhow::bail!("column {} has a null", c.name());
+                        }
+                        #[allow(clippy::cast_possible_wrap, reason = "UINT_64 is stored as INT64, the same bits")]
+                        v.extend(a.values().iter().map(|&x| x as i64));
+                    }
+                    Values::Float(v, _) => {
+                        let a = a.as_primitive_opt::<Float64Type>().ok_or_else(|| wrong(a.as_ref()))?;
+                        v.extend(a.iter().flatten());
+                    }
+                    Values::Bool(v, _) => {
+                        let a = a.as_boolean_opt().ok_or_else(|| wrong(a.as_ref()))?;
+                        v.extend(a.iter().flatten());
+                    }
+                    Values::Text(_) => unreachable!("map columns are not text"),
+                }
+            }
+            if let Values::Float(_, l) | Values::Bool(_, l) = &mut out {
+                *l = levels;
+            }
+            Ok(out)
+        })
+        .collect::<Result<Vec<Values>>>()?;
+    Ok(Piece { rows, columns: values })
+}
+
 /// The non-null values of a nullable column, and its definition levels if a cell is null.
 fn optional<T: Copy>(rows: &[Row], get: fn(&Row) -> Option<T>) -> (Vec<T>, Option<Vec<i16>>) {
     let mut values = Vec::with_capacity(rows.len());
