@@ -349,3 +349,48 @@ fn shards_from_slurm_array_environments() {
     let msg = Shard::from_slurm_array(no_max).unwrap_err().to_string();
     assert!(msg.contains("SLURM_ARRAY_TASK_MAX") && msg.contains("unset"), "{msg}");
 }
+
+/// Extreme but finite inputs give values or an error, never NaN nor a spurious infinity: a
+/// frame so far away that `K` and `N` in it overflow is an error naming the frame; the
+/// eigenstiffnesses of a matrix of huge or subnormal entries are the scaled ones; a pose
+/// 10³⁰⁰ m away has legs 10³⁰⁰ m long (not `inf`), on the kernel and the reference alike.
+#[test]
+fn extreme_frames_matrices_and_poses_give_values_or_errors() {
+    use stewart_vib::nalgebra::{Rotation3, Vector3};
+    use stewart_vib::{Evaluator, Frame, FrameChoice, Mat6, eigenstiffnesses};
+    let p = Platform::default();
+    for z in [1e300, -1e300, 1e154] {
+        let far = FrameChoice::Custom(Frame::new(Rotation3::identity(), Vector3::new(0.0, 0.0, z)));
+        let e = p.analyze(p.home(), far).unwrap_err().to_string();
+        assert!(e.contains("frame") && e.contains("too far from the platform"), "{e}");
+    }
+    // off the platform's symmetry, so that no two γ coincide and the screws are unique
+    let off = Pose::from_xyz_rpy(0.03, -0.02, 0.62, 0.05, -0.03, 0.1);
+    let k = p.analyze(&off, FrameChoice::Com).unwrap().stiffness;
+    let m = k / k.abs().max();
+    let want = eigenstiffnesses(&m).unwrap();
+    for c in [1e300, 1e-300, 1e-250] {
+        let got = eigenstiffnesses(&(m * c)).unwrap();
+        for (g, w) in got.values.iter().zip(&want.values) {
+            assert!((g / c - w).norm() <= 1e-9 * want.values[5].norm(), "{c}: {g} vs {c} × {w}");
+        }
+        assert_eq!(got.positive_definite, want.positive_definite);
+        let (gs, ws) = (got.screws.unwrap(), want.screws.unwrap());
+        assert!((gs - ws).abs().max() <= 1e-9, "{c}: the principal screws");
+    }
+    let tiny = eigenstiffnesses(&Mat6::from_element(5e-324)).unwrap();
+    assert!(tiny.values.iter().all(|g| g.re.is_finite() && g.im.is_finite()), "{:?}", tiny.values);
+    assert!(tiny.pitches.iter().flatten().all(|h| !h.is_nan()), "{:?}", tiny.pitches);
+    let huge = eigenstiffnesses(&Mat6::from_element(1e300)).unwrap();
+    assert!(huge.values.iter().all(|g| g.re.is_finite()), "{:?}", huge.values);
+    // the largest γ of a matrix of ones is 6 (Q₀·ones: every row sums to 6), scaled
+    assert!((huge.values[5].re / 6e300 - 1.0).abs() < 1e-12, "{:?}", huge.values);
+    let pose = Pose::from_xyz_rpy(1e300, 0.0, 0.6, 0.0, 0.0, 0.0);
+    let fast = Evaluator::new(p.clone(), FrameChoice::Com, &stewart_vib::DEFAULT_COLUMNS).evaluate(0, &pose).unwrap();
+    let reference = Evaluator::reference(p, FrameChoice::Com).evaluate(0, &pose).unwrap();
+    assert!(!fast.reachable && !reference.reachable);
+    for (l, r) in fast.leg_lengths.iter().zip(&reference.leg_lengths) {
+        assert!((l / 1e300 - 1.0).abs() < 1e-15, "leg {l}");
+        assert_eq!(l.to_bits(), r.to_bits(), "kernel {l} vs reference {r}");
+    }
+}

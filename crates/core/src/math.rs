@@ -34,3 +34,15 @@ pub fn q0() -> Mat6 {
 pub fn symmetrize(m: &Mat6) -> Mat6 {
     (m + m.transpose()) * 0.5
 }
+
+/// `|(x, y, z)|` of finite components whose squares overflow: scaled by the largest
+/// component (for when the plain `√(x² + y² + z²)` is infinite; infinite only if the norm
+/// itself exceeds the largest double).
+pub(crate) fn norm3_scaled(x: f64, y: f64, z: f64) -> f64 {
+    let m = x.abs().max(y.abs()).max(z.abs());
+    if m == 0.0 || !m.is_finite() {
+        return (x * x + y * y + z * z).sqrt();
+    }
+    let (a, b, c) = (x / m, y / m, z / m);
+    m * (a * a + b * b + c * c).sqrt()
+}

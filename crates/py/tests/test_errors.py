@@ -4,6 +4,8 @@ with a message that names the argument and the value; no `PanicException` (or
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -182,35 +184,29 @@ def test_extreme_finite_inputs_never_panic(value):
         bad = nan_in(result, "result")
         if bad:
             found[k] = bad
-    known = {k: v for k, v in found.items() if (k, value) in KNOWN_NAN}
-    assert found == known, f"NaN with {value}: {found}"
-    if known:
-        pytest.xfail(f"known NaN with {value}, to be fixed: {known}")
+    assert found == {}, f"NaN, or an infinity that is not a pitch or a condition number, with {value}: {found}"
 
 
-# Found by this test, not fixed yet (they should give finite values or a StewartError): a
-# user frame whose origin is at ±1e300 or 1e154 m along z gives `overdamping(...).min_eig`
-# NaN (calls 25, 52) and NaN harmonic screws and pitches from `modes` (calls 26, 53);
-# `eigenstiffnesses` of a matrix filled with ±1e300 or 5e-324 gives NaN pitches and screws
-# (call 54).
-KNOWN_NAN = {(k, v) for v in (1e300, -1e300, 1e154) for k in (25, 26, 52, 53)} | {
-    (54, 1e300),
-    (54, -1e300),
-    (54, 5e-324),
-}
+# Where a result may be infinite and mean it: the pitch of a pure translation (a harmonic
+# screw's, a principal screw's, the h*_m columns) and the condition number of singular legs.
+INFINITE_MEANS_SOMETHING = re.compile(r"(pitches|\['h[1-6]_m'\]|condition_number)(\[\d+\])?$")
 
 
 def nan_in(x, where: str, depth: int = 0) -> list[str]:
-    """Where a result holds NaN: its arrays (masked cells, i.e. nulls, aside), floats, dicts,
-    sequences and public attributes, a few levels deep."""
+    """Where a result holds NaN, or an infinity where no infinity means anything
+    (:data:`INFINITE_MEANS_SOMETHING`): its arrays (masked cells, i.e. nulls, aside), floats,
+    dicts, sequences and public attributes, a few levels deep."""
     if depth > 4 or x is None or isinstance(x, (str, bytes, bool, int)):
         return []
+    inf_ok = INFINITE_MEANS_SOMETHING.search(where) is not None
     if isinstance(x, float):
-        return [where] if np.isnan(x) else []
+        return [where] if np.isnan(x) or (np.isinf(x) and not inf_ok) else []
     if isinstance(x, np.ma.MaskedArray):
         x = x.compressed()
     if isinstance(x, np.ndarray):
-        return [where] if x.dtype.kind in "fc" and np.isnan(x).any() else []
+        if x.dtype.kind not in "fc":
+            return []
+        return [where] if np.isnan(x).any() or (np.isinf(x).any() and not inf_ok) else []
     if isinstance(x, dict):
         return [w for key, v in x.items() for w in nan_in(v, f"{where}[{key!r}]", depth + 1)]
     if isinstance(x, (list, tuple)):

@@ -36,6 +36,40 @@ pub struct Eigenstiffnesses {
 /// assert!(eigenstiffnesses(&Mat6::identity()).unwrap().positive_definite);
 /// ```
 pub fn eigenstiffnesses(m: &Mat6) -> Result<Eigenstiffnesses> {
+    // the problem is homogeneous (γ(cM) = c·γ(M), the screws unchanged): solved for M scaled
+    // by a power of two to entries of order one, so that neither entries near the largest
+    // double overflow nor subnormal ones underflow in the solver
+    let largest = m.abs().max();
+    if !largest.is_finite() {
+        return Err(crate::error::Error::invalid("matrix", format!("max |M| = {largest}"), "must be finite"));
+    }
+    if largest == 0.0 || (largest > 1e-150 && largest < 1e150) {
+        return solve(m);
+    }
+    let e = largest.log2().round() as i32;
+    let (down, up) = (power_of_two(-e), power_of_two(e));
+    // two steps: 2^±e alone may not be a double (e up to 1074)
+    let scaled = m.map(|x| x * down.0 * down.1);
+    let mut r = solve(&scaled)?;
+    r.values = r.values.map(|g| g * up.0 * up.1);
+    if r.values.iter().any(|g| !g.re.is_finite() || !g.im.is_finite()) {
+        return Err(crate::error::Error::invalid(
+            "matrix",
+            format!("max |M| = {largest:e}"),
+            "has eigenstiffnesses beyond the range of a double",
+        ));
+    }
+    Ok(r)
+}
+
+/// `2^e` as two factors that are doubles (`|e| ≤ 2·1022`).
+fn power_of_two(e: i32) -> (f64, f64) {
+    let a = e / 2;
+    (2f64.powi(a), 2f64.powi(e - a))
+}
+
+/// [`eigenstiffnesses`] of a matrix of moderate entries.
+fn solve(m: &Mat6) -> Result<Eigenstiffnesses> {
     let qm = q0() * m;
     let (vals, vecs) = general_eigen(6, |i, j| qm[(i, j)], "Q₀M")?;
     let mut order: Vec<usize> = (0..6).collect();

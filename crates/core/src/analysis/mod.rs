@@ -128,12 +128,22 @@ impl Platform {
         let m = self.base_model(pose)?;
         let f = frame.resolve(pose, &self.payload);
         let wrenches = f.twist_to_base().transpose() * m.legs.wrenches;
+        let (stiffness, inertia) = (f.matrix_from_base_frame(&m.stiffness), f.matrix_from_base_frame(&m.inertia));
+        let finite = |ms: &[&Mat6]| ms.iter().all(|x| x.iter().all(|v| v.is_finite()));
+        if finite(&[&m.legs.wrenches, &m.stiffness, &m.inertia]) && !finite(&[&wrenches, &stiffness, &inertia]) {
+            // a frame far from the platform (the matrices grow as the square of the distance)
+            return Err(Error::invalid(
+                "frame",
+                format!("origin {:?} m", [f.origin.x, f.origin.y, f.origin.z]),
+                "is too far from the platform: K and N in this frame exceed the range of a double",
+            ));
+        }
         Ok(Matrices {
             frame: f,
             wrenches,
-            stiffness: f.matrix_from_base_frame(&m.stiffness),
+            stiffness,
             damping: f.matrix_from_base_frame(&m.damping()),
-            inertia: f.matrix_from_base_frame(&m.inertia),
+            inertia,
             damping_legs: f.matrix_from_base_frame(&m.damping_legs),
             leg_stiffness: m.leg_stiffness,
             leg_damping: m.leg_damping,

@@ -230,7 +230,19 @@ pub(crate) fn locate_lanes<S: pulp::Simd>(
         }
         (legs[i], lengths[i]) = (l, (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt());
     }
-    let stored = lengths.map(F::store);
+    let mut stored = lengths.map(F::store);
+    for i in 0..6 {
+        if stored[i].iter().any(|l| !l.is_finite()) {
+            // far poses: the squares overflow, not the length (the reference path's rule)
+            let c = legs[i].map(F::store);
+            for j in 0..MAX_LANES {
+                if !stored[i][j].is_finite() {
+                    stored[i][j] = crate::math::norm3_scaled(c[0][j], c[1][j], c[2][j]);
+                }
+            }
+            lengths[i] = F::load(s, &stored[i]);
+        }
+    }
     let per_lane: [[f64; 6]; MAX_LANES] = std::array::from_fn(|j| std::array::from_fn(|i| stored[i][j]));
     // the one reachability rule, per lane
     let reachable =

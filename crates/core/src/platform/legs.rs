@@ -501,7 +501,11 @@ impl Platform {
             let a = self.base_joints[i];
             let b = pose.transform_point(&self.platform_joints[i]);
             let d = b - a;
-            let l = d.norm();
+            // far poses: the squares overflow, not the length
+            let l = match d.norm() {
+                l if l.is_finite() => l,
+                _ => crate::math::norm3_scaled(d.x, d.y, d.z),
+            };
             s.platform_joints[i] = b;
             s.lengths[i] = l;
             if l > MIN_LEG_LENGTH && l.is_finite() {
