@@ -43,7 +43,7 @@ def test_to_xarray_equals_the_flat_table_at_every_grid_point():
     ds = r.to_xarray()
     assert list(ds.dims) == ["x_m", "y_m", "z_m"] and dict(ds.sizes) == {"x_m": 5, "y_m": 3, "z_m": 5}
     # grid order, not re-sorted; the grid's values by index (no float-jitter duplicates)
-    assert_array_equal(ds.x_m.values, [0.1 + (-0.1 - 0.1) * i / 4 for i in range(5)])
+    assert_array_equal(ds.x_m.values, [0.1, 0.05, 0.0, -0.05, -0.1])  # as written (see test_grid.py)
     assert np.all(np.diff(ds.x_m.values) < 0) and len(set(ds.z_m.values)) == 5
     assert ds.yaw_deg.item() == 7.0 and ds.roll_deg.item() == 0.0  # pinned axes: scalar coordinates
     assert set(ds.data_vars) == set(r) - set(POSE_COLUMNS)
@@ -144,6 +144,42 @@ def test_read_map_reports_missing_ranges_and_refuses_foreign_shards(tmp_path):
         sv.read_map([files[0], overlapping[0]])
     with pytest.raises(sv.StewartError, match="no file matches"):
         sv.read_map(tmp_path / "nothing-*.parquet")
+
+
+def test_read_map_reads_a_folder_and_names_the_odd_file_out(tmp_path):
+    # a Hive-style folder as stewart_vib.dask writes it, with entries every reader skips
+    maps = tmp_path / "maps"
+    for k in (1, 2, 3):
+        (maps / f"shard={k}").mkdir(parents=True)
+        t = sv.sweep_table(GRID, platform=P, shard=f"{k}/3")
+        pq.write_table(t, maps / f"shard={k}" / "part.parquet", write_page_checksum=True)
+    (maps / "_SUCCESS").write_text("")
+    (maps / "shard=2" / ".part.parquet.tmp-12").write_text("a shard being written")
+    m = sv.read_map(maps)
+    assert_same_columns(m, P.sweep(GRID))
+    assert m.missing == [] and m.metadata["stewart_vib.shard"] == "1/3,2/3,3/3"
+    # a map of another platform that sorts before the shards: it is named, not shard 1
+    d = P.to_dict()
+    d["legs"]["damping"] = 9e4
+    stray = maps / "damped.parquet"
+    pq.write_table(sv.sweep_table(GRID, platform=sv.Platform.from_dict(d), shard="1/3"), stray, write_page_checksum=True)
+    first = str(maps / "shard=1" / "part.parquet")
+    want = (
+        f"path: {str(stray)!r} is not a shard of the same map: its stewart_vib.platform is another platform: "
+        f"legs.damping[0] is 90000.0, not 80000.0; 3 of the 4 files agree with {first!r}"
+    )
+    with pytest.raises(sv.StewartError, match=f"^{re.escape(want)}$"):
+        sv.read_map(maps)
+    # of two files that differ either may be the odd one: both named
+    other = tmp_path / "other.parquet"
+    pq.write_table(sv.sweep_table("x=-0.1:0.1:5", platform=P), other, write_page_checksum=True)
+    with pytest.raises(sv.StewartError, match=re.escape(f"with two files the other, {first!r}, may be the odd one")) as e:
+        sv.read_map([first, other])
+    assert str(e.value).startswith(f"path: {str(other)!r} is not a shard of the same map: its stewart_vib.grid is ")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(sv.StewartError, match="the folder holds no .parquet file"):
+        sv.read_map(empty)
 
 
 def test_read_map_of_cli_shards_equals_sweep(tmp_path, rng):

@@ -369,14 +369,86 @@ def _locate_damage(pq: Any, pa: Any, f: str) -> str | None:
     return None
 
 
+def _parquet_below(folder: str) -> list[str]:
+    """Every ``*.parquet`` file below ``folder``, sorted, as the CLI walks a folder: Hive-style
+    ``shard=K/`` folders included, names starting with ``.`` or ``_`` skipped (a sweep's
+    hidden temporary file, ``_SUCCESS``), folders that are symbolic links not followed."""
+    import os
+
+    out = []
+    for root, dirs, names in os.walk(folder):
+        dirs[:] = sorted(d for d in dirs if not d.startswith((".", "_")))
+        for n in sorted(names):
+            if not n.startswith((".", "_")) and n.lower().endswith(".parquet"):
+                out.append(os.path.join(root, n))
+    return sorted(out)
+
+
+def _platform_difference(a: str, b: str) -> str:
+    """How the platform JSON ``b`` differs from ``a``: the first field that does (the CLI's
+    wording: ``legs.damping[0] is 90000.0, not 80000.0``)."""
+    import json
+
+    def first(x: Any, y: Any, where: str) -> tuple[str, Any, Any] | None:
+        if isinstance(x, dict) and isinstance(y, dict):
+            for k in list(x) + [k for k in y if k not in x]:
+                d = first(x.get(k), y.get(k), f"{where}.{k}" if where else k)
+                if d:
+                    return d
+            return None
+        if isinstance(x, list) and isinstance(y, list) and len(x) == len(y):
+            for i, (u, v) in enumerate(zip(x, y)):
+                d = first(u, v, f"{where}[{i}]")
+                if d:
+                    return d
+            return None
+        return None if x == y else (where, x, y)
+
+    try:
+        d = first(json.loads(a), json.loads(b), "")
+    except ValueError:
+        d = None
+    if d is None:
+        return "another platform"
+    where, x, y = d
+    return f"another platform: {where} is {json.dumps(y)}, not {json.dumps(x)}"
+
+
+def _odd_one_out(parts: list[tuple[str, dict[str, str]]]) -> None:
+    """Raise ``StewartError`` unless every file holds the same value of each of ``_META``:
+    the value most files hold (the first file's on a tie) is the map's, and the message
+    names the first file holding another, the key and both values — the odd one out, not
+    the file that sorts first — and, with two files, both (either may be the odd one)."""
+    for key in _META:
+        values = [md.get(key) for _, md in parts]
+        common = max(values, key=values.count)  # the first of the most frequent
+        odd = next((i for i, v in enumerate(values) if v != common), None)
+        if odd is None:
+            continue
+        ref = parts[values.index(common)][0]
+        f, v = parts[odd][0], values[odd]
+        if key == "stewart_vib.platform" and v is not None and common is not None:
+            what = _platform_difference(common, v)
+        else:
+            what = f"{v!r}, not {common!r} as in {ref!r}"
+        if len(parts) == 2:
+            others = f"; with two files the other, {ref!r}, may be the odd one"
+        else:
+            others = f"; {values.count(common)} of the {len(parts)} files agree with {ref!r}"
+        raise StewartError(f"path: {f!r} is not a shard of the same map: its {key} is {what}{others}")
+
+
 def read_map(path: Any) -> Result:
     """Read a map written by ``stewart-sweep`` (Parquet), or the shards of one: ``path`` is a
-    file, a glob (``"map-*.parquet"``) or a list of files. Returns a :class:`Result` in
-    pose-id order with the ``Platform`` rebuilt from the footer metadata (``.platform``),
-    the ``Grid`` (``.grid``), the frame and columns, ``.missing`` (pose-id ranges of the grid
-    no file holds), and ``to_arrow()``, ``to_pandas()``, ``to_polars()``, ``to_xarray()``.
+    file, a folder (every ``*.parquet`` below it, as the CLI reads one: the Hive-style
+    ``shard=K/part.parquet`` folder of :func:`stewart_vib.dask.sweep_to_parquet` too), a
+    glob (``"map-*.parquet"``) or a list of files. Returns a :class:`Result` in pose-id
+    order with the ``Platform`` rebuilt from the footer metadata (``.platform``), the
+    ``Grid`` (``.grid``), the frame and columns, ``.missing`` (pose-id ranges of the grid no
+    file holds), and ``to_arrow()``, ``to_pandas()``, ``to_polars()``, ``to_xarray()``.
     The files must belong to one map: the same platform, grid, frame and columns, and no
-    overlapping pose ids (``StewartError`` otherwise, naming the file). Every page's checksum
+    overlapping pose ids (``StewartError`` otherwise, naming the odd file out, as the CLI
+    does: the file whose value differs from the one most files hold). Every page's checksum
     is verified (pyarrow's ``page_checksum_verification``): a damaged file raises
     ``StewartError`` naming the file, the column and the row group. Needs pyarrow."""
     import glob
@@ -388,11 +460,16 @@ def read_map(path: Any) -> Result:
     pa = _need("pyarrow", "arrow")
     if isinstance(path, (str, os.PathLike)):
         text = os.fspath(path)
-        files = sorted(glob.glob(text)) if any(ch in text for ch in "*?[") else [text]
+        if os.path.isdir(text):
+            files = _parquet_below(text)
+            if not files:
+                raise StewartError(f"path: the folder holds no .parquet file (got {text!r})")
+        else:
+            files = sorted(glob.glob(text)) if any(ch in text for ch in "*?[") else [text]
     elif isinstance(path, (list, tuple)):
         files = [os.fspath(f) for f in path]
     else:
-        raise TypeError(f"path: must be a path, a glob or a list of paths (got {type(path).__name__})")
+        raise TypeError(f"path: must be a path, a folder, a glob or a list of paths (got {type(path).__name__})")
     if not files:
         raise StewartError(f"path: no file matches (got {path!r})")
     parts = []
@@ -408,11 +485,8 @@ def read_map(path: Any) -> Result:
         if "stewart_vib.grid" not in md or "stewart_vib.pose_ids" not in md:
             raise StewartError(f"path: is not a stewart-sweep map, its footer has no stewart_vib.grid (got {f!r})")
         parts.append((f, md))
-    first, ref = parts[0]
-    for f, md in parts[1:]:
-        for key in _META:
-            if md.get(key) != ref.get(key):
-                raise StewartError(f"path: {f!r} is not a shard of the same map as {first!r}: its {key} differs")
+    _odd_one_out(parts)
+    ref = parts[0][1]
     parts.sort(key=lambda fm: _ranges(fm[1]["stewart_vib.pose_ids"])[0])
     covered: list[tuple[int, int]] = []
     tables = []
