@@ -191,6 +191,22 @@ fn out_writes_cells_that_tile_the_box_and_bound_mu_min() {
         serde_json::from_str(&v).unwrap()
     };
     assert_eq!(footer, j);
+    // the footer's keys on the embedded Arrow schema too (what pyarrow shows as
+    // `schema.metadata`), as the sweep's maps have them: ARROW:schema decoded alone
+    {
+        let fm = reader.metadata().file_metadata();
+        let kv = fm.key_value_metadata().unwrap();
+        let ours: std::collections::HashMap<String, String> = kv
+            .iter()
+            .filter(|k| k.key.starts_with("stewart_vib."))
+            .map(|k| (k.key.clone(), k.value.clone().unwrap()))
+            .collect();
+        assert_eq!(ours.len(), 3, "{ours:?}");
+        let embedded: Vec<_> = kv.iter().filter(|k| k.key == "ARROW:schema").cloned().collect();
+        assert_eq!(embedded.len(), 1);
+        let decoded = parquet::arrow::parquet_to_arrow_schema(fm.schema_descr(), Some(&embedded)).unwrap();
+        assert_eq!(decoded.metadata(), &ours);
+    }
     let batches: Vec<_> = reader.build().unwrap().map(Result::unwrap).collect();
     assert_eq!(batches.len(), 1);
     let b = &batches[0];
