@@ -34,6 +34,7 @@ import argparse
 import math
 import sys
 import time
+from fractions import Fraction
 
 import numpy as np
 
@@ -106,9 +107,10 @@ def parse_grid(spec: str) -> list[np.ndarray]:
             if count == 1:
                 axes[name] = np.array([start])
             else:
-                # by index, start + (stop − start)·i/(count − 1), in the CLI's operation order
-                i = np.arange(count, dtype=np.float64)
-                axes[name] = start + (stop - start) * i / float(count - 1)
+                # by index, as the CLI: the double nearest to the decimal grid (the ends as
+                # they print), start + (stop − start)·i/(count − 1) exact, rounded once
+                a, b, g = Fraction(repr(start)), Fraction(repr(stop)), count - 1
+                axes[name] = np.array([float((a * (g - i) + b * i) / g) for i in range(count)])
         else:
             raise SystemExit(f"--grid: axis {name!r}: {val!r} must be VALUE or START:STOP:COUNT")
     return [axes.get(n, np.array([HOME[j]])) for j, n in enumerate(AXES)]
