@@ -182,6 +182,30 @@ def test_read_map_reads_a_folder_and_names_the_odd_file_out(tmp_path):
         sv.read_map(empty)
 
 
+def test_cli_merge_of_a_hive_folder_reads_as_the_whole_sweep(tmp_path):
+    """`stewart-sweep merge` of shards pyarrow wrote (as stewart_vib.dask does): one map with
+    the shards' footer, shard 1/1 and every pose id, pages pyarrow verifies."""
+    from test_columns import sweep_binary
+
+    maps = tmp_path / "maps"
+    for k in (1, 2, 3):
+        (maps / f"shard={k}").mkdir(parents=True)
+        t = sv.sweep_table(GRID, platform=P, shard=f"{k}/3", columns="default,legs")
+        pq.write_table(t, maps / f"shard={k}" / "part.parquet", write_page_checksum=True)
+    out = tmp_path / "map.parquet"
+    subprocess.run([str(sweep_binary()), "merge", str(maps), "-o", str(out), "-q"], check=True)
+    m = sv.read_map(out)
+    assert_same_columns(m, P.sweep(GRID, columns="default,legs"))
+    assert m.missing == []
+    keys = lambda f: {k.decode(): v.decode() for k, v in pq.read_metadata(f).metadata.items() if k.startswith(b"stewart_vib.")}  # noqa: E731
+    merged, first = keys(out), keys(maps / "shard=1" / "part.parquet")
+    assert (merged.pop("stewart_vib.shard"), merged.pop("stewart_vib.pose_ids")) == ("1/1", "0..75")
+    assert first.pop("stewart_vib.shard") == "1/3"
+    first.pop("stewart_vib.pose_ids")
+    assert merged == first
+    assert pq.read_table(out, page_checksum_verification=True).num_rows == 75
+
+
 def test_read_map_of_cli_shards_equals_sweep(tmp_path, rng):
     from test_columns import sweep_binary
 
