@@ -8,6 +8,7 @@ mod docs;
 mod errors;
 mod frames;
 mod fuzz;
+mod grid;
 mod inertia;
 mod integration;
 mod kernel;
