@@ -696,10 +696,13 @@ const TABLES: [&str; 14] = [
     "load",
 ];
 
+/// A document's table as its entries (`None`: not a table).
+type Entries<V> = dyn Fn(&V) -> Option<Vec<(&String, &V)>>;
+
 /// Every table of the schema present in the document `v` (at `path`) is a table (`entries`
 /// gives a table's entries, `None` for any other value; a document that is not a table is
 /// left to the parser's own error).
-fn tables_are_tables<V>(v: &V, path: &str, entries: &dyn Fn(&V) -> Option<Vec<(&String, &V)>>) -> Result<()> {
+fn tables_are_tables<V>(v: &V, path: &str, entries: &Entries<V>) -> Result<()> {
     let Some(children) = entries(v) else {
         if path.is_empty() {
             return Ok(());
