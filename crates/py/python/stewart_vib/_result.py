@@ -227,7 +227,8 @@ _MAX_CELLS = 50_000_000
 class Grid:
     """A pose grid in the CLI's syntax (``"x=-0.1:0.1:41,yaw=-10:10:5"``; axes not named
     stay at the platform's home pose), with its axis values computed as the sweep computes
-    them (by index, ``start + (stop − start)·i/(count − 1)``).
+    them: by index, each the double nearest to ``start + (stop − start)·i/(count − 1)``
+    with ``start`` and ``stop`` the decimals as written (so ``-0.1:0.1:5`` holds ``-0.05``).
 
     ``axes`` maps every column ``x_m … yaw_deg`` to its values (m, deg) in grid order;
     ``dims`` lists the varying ones (more than one value), in pose-id order (C order, yaw
