@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use stewart_vib::{AXES, COLUMNS, Column, FrameChoice, Shard, parse_columns};
+use stewart_vib::{AXES, COLUMNS, Column, FrameChoice, Group, Shard, parse_columns};
 
 use crate::plot::Reduce;
 
@@ -143,9 +143,9 @@ pub(crate) struct SweepArgs {
     /// Compression of a Parquet map [default: zstd]; Parquet only (an error with CSV).
     #[arg(long, value_enum, value_name = "CODEC")]
     pub(crate) compression: Option<Compression>,
-    /// Columns: the default set always, plus groups `legs` (l1_m…l6_m), `modes`
-    /// (f1_hz…f6_hz, zeta1…zeta6, h1_m…h6_m), `all`, or single column names.
-    #[arg(long, value_name = "LIST", default_value = "default", value_parser = parse_column_set)]
+    /// Columns: the default set always, plus the groups of the column table (see
+    /// [`columns_help`]), `all`, or single column names.
+    #[arg(long, value_name = "LIST", default_value = "default", value_parser = parse_column_set, help = columns_help())]
     pub(crate) columns: ColumnSet,
     /// Sweep only shard K of N (1-based): a contiguous block of pose ids. The shards of one
     /// grid concatenate to the whole sweep. `auto`: this task's shard of a Slurm job array
@@ -192,8 +192,8 @@ pub(crate) struct InspectArgs {
     pub(crate) model: ModelArgs,
     /// The pose, with the grid's axis names and units, e.g.
     /// "x=0.05,y=0,z=0.62,roll=5,pitch=-3,yaw=10"; unnamed axes at home (default: home).
-    #[arg(long, value_name = "SPEC", default_value = "", allow_hyphen_values = true)]
-    pub(crate) pose: String,
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
+    pub(crate) pose: Option<String>,
     /// Print one JSON object instead of the report.
     #[arg(long)]
     pub(crate) json: bool,
@@ -208,9 +208,13 @@ pub(crate) struct InitArgs {
     /// The platform's name in the file.
     #[arg(long, default_value = "default-6-6")]
     pub(crate) name: String,
-    /// Write to this file instead of stdout.
+    /// Write to this file instead of stdout (`-`: stdout). An existing file is kept unless
+    /// --force.
     #[arg(long, short, value_name = "PATH")]
     pub(crate) out: Option<PathBuf>,
+    /// Replace the file of --out if it exists.
+    #[arg(long, requires = "out")]
+    pub(crate) force: bool,
 }
 
 /// The default `--tol` of `certify`.
@@ -365,6 +369,44 @@ fn parse_column_set(s: &str) -> Result<ColumnSet, stewart_vib::Error> {
     parse_columns(s).map(ColumnSet)
 }
 
+/// `--columns`' help: every group a selection can name (the column table's groups but the
+/// pose and the default columns, which are always written), each with its columns, read
+/// from the core's column table as docs/COLUMNS.md is.
+fn columns_help() -> String {
+    let mut groups: Vec<(Group, Vec<&str>)> = Vec::new();
+    for def in COLUMNS.iter().filter(|d| !matches!(d.group, Group::Pose | Group::Default)) {
+        match groups.iter_mut().find(|(g, _)| *g == def.group) {
+            Some((_, names)) => names.push(def.name),
+            None => groups.push((def.group, vec![def.name])),
+        }
+    }
+    let groups: Vec<String> = groups.iter().map(|(g, names)| format!("{} ({})", g.name(), name_runs(names))).collect();
+    format!(
+        "Columns: the default set always, plus groups {}, all, or single column names (e.g. legs,f2_hz). \
+         A platform with a [load] writes the load group by default.",
+        groups.join(", ")
+    )
+}
+
+/// Column names, runs of names that differ only in their number written `first…last`
+/// (`l1_m…l6_m, k1_n_per_m…k6_n_per_m`).
+fn name_runs(names: &[&str]) -> String {
+    // the name with its digits replaced: the names of a run share it
+    let shape = |n: &str| n.chars().map(|c| if c.is_ascii_digit() { '#' } else { c }).collect::<String>();
+    let mut runs: Vec<(String, &str, &str)> = Vec::new();
+    for &n in names {
+        match runs.last_mut() {
+            Some((s, _, last)) if *s == shape(n) && s.contains('#') => *last = n,
+            _ => runs.push((shape(n), n, n)),
+        }
+    }
+    let runs: Vec<String> = runs
+        .into_iter()
+        .map(|(_, first, last)| if first == last { first.to_owned() } else { format!("{first}…{last}") })
+        .collect();
+    runs.join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use clap::CommandFactory;
@@ -391,7 +433,7 @@ mod tests {
     #[test]
     fn subcommands_do_not_need_out() {
         let cli = Cli::try_parse_from(["stewart-sweep", "inspect", "--pose", "x=0.01", "--json"]).unwrap();
-        assert!(matches!(cli.command, Some(Command::Inspect(ref a)) if a.json && a.pose == "x=0.01"));
+        assert!(matches!(cli.command, Some(Command::Inspect(ref a)) if a.json && a.pose.as_deref() == Some("x=0.01")));
         let cli = Cli::try_parse_from(["stewart-sweep", "init", "--symmetric"]).unwrap();
         assert!(matches!(cli.command, Some(Command::Init(ref a)) if a.symmetric));
         let cli = Cli::try_parse_from(["stewart-sweep", "summary", "a.parquet", "maps/", "--json"]).unwrap();

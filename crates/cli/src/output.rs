@@ -125,19 +125,48 @@ impl TempOutput {
     /// Give the finished file its name: `fsync` it, link or rename it to the destination
     /// (replacing a file already there), `fsync` the folder. Call it after the writer has
     /// flushed its buffer.
-    pub(crate) fn commit(mut self) -> Result<()> {
+    pub(crate) fn commit(self) -> Result<()> {
+        self.finish(true).map(|_| ())
+    }
+
+    /// [`Self::commit`], unless the destination exists: then nothing is written and the
+    /// existing file is kept (`Ok(false)`). The check and the naming are one step (a link
+    /// fails when the name exists), so a file that appeared after [`Self::create`] is kept too.
+    pub(crate) fn commit_new(self) -> Result<bool> {
+        self.finish(false)
+    }
+
+    /// Name the file (replacing the destination, or `Ok(false)` when it exists and not
+    /// `replace`) and `fsync` the folder.
+    fn finish(mut self, replace: bool) -> Result<bool> {
         let dest = self.dest.clone();
         let sync = |file: &File| file.sync_all().with_context(|| format!("could not write {} to disk", dest.display()));
         match &self.pending {
             #[cfg(target_os = "linux")]
             Pending::Unnamed { file, proc_path } => {
                 sync(file)?;
-                link_unnamed(proc_path, &self.dest, &self.folder)?;
+                if !link_unnamed(proc_path, &self.dest, &self.folder, replace)? {
+                    return Ok(false);
+                }
             }
             Pending::Named { file, tmp } => {
                 sync(file)?;
-                std::fs::rename(tmp, &self.dest)
-                    .with_context(|| format!("could not rename {} to {}", tmp.display(), self.dest.display()))?;
+                if replace {
+                    std::fs::rename(tmp, &self.dest)
+                        .with_context(|| format!("could not rename {} to {}", tmp.display(), self.dest.display()))?;
+                } else {
+                    match std::fs::hard_link(tmp, &self.dest) {
+                        Ok(()) => {
+                            let _ = std::fs::remove_file(tmp);
+                        }
+                        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Ok(false),
+                        // no hard links on this file system: check, then rename
+                        Err(_) if std::fs::symlink_metadata(&self.dest).is_ok() => return Ok(false),
+                        Err(_) => std::fs::rename(tmp, &self.dest).with_context(|| {
+                            format!("could not rename {} to {}", tmp.display(), self.dest.display())
+                        })?,
+                    }
+                }
             }
         }
         self.committed = true;
@@ -146,7 +175,8 @@ impl TempOutput {
         }
         File::open(&self.folder)
             .and_then(|f| f.sync_all())
-            .with_context(|| format!("could not write the folder of {} to disk", self.dest.display()))
+            .with_context(|| format!("could not write the folder of {} to disk", self.dest.display()))?;
+        Ok(true)
     }
 }
 
@@ -188,19 +218,21 @@ fn unnamed_file(folder: &Path) -> Option<(File, PathBuf)> {
 }
 
 /// Name the unnamed file behind `proc_path` `dest`; a file already at `dest` is replaced
-/// atomically (linked under a hidden name, then renamed over it).
+/// atomically (linked under a hidden name, then renamed over it) if `replace`, kept
+/// otherwise (`Ok(false)`, nothing named).
 #[cfg(target_os = "linux")]
-fn link_unnamed(proc_path: &Path, dest: &Path, folder: &Path) -> Result<()> {
+fn link_unnamed(proc_path: &Path, dest: &Path, folder: &Path, replace: bool) -> Result<bool> {
     use rustix::fs::{AtFlags, CWD};
     let link = |to: &Path| rustix::fs::linkat(CWD, proc_path, CWD, to, AtFlags::SYMLINK_FOLLOW);
     match link(dest) {
-        Ok(()) => Ok(()),
+        Ok(()) => Ok(true),
+        Err(rustix::io::Errno::EXIST) if !replace => Ok(false),
         Err(rustix::io::Errno::EXIST) => {
             let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let tmp = folder.join(hidden_name(&name));
             let _ = std::fs::remove_file(&tmp);
             link(&tmp).with_context(|| format!("could not name the output {}", tmp.display()))?;
-            std::fs::rename(&tmp, dest).map_err(|e| {
+            std::fs::rename(&tmp, dest).map(|()| true).map_err(|e| {
                 let _ = std::fs::remove_file(&tmp);
                 anyhow::Error::from(e).context(format!("could not rename {} to {}", tmp.display(), dest.display()))
             })
@@ -293,6 +325,48 @@ mod tests {
         mk(file, folder).commit().unwrap();
         assert_eq!(std::fs::read_to_string(&dest).unwrap(), "z\n");
         assert_eq!(entries(dir.path()), ["m.csv"]);
+    }
+
+    #[test]
+    fn commit_new_keeps_a_file_that_appeared_meanwhile() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("p.toml");
+        let write = |text: &[u8]| {
+            let (t, mut w) = TempOutput::create(&dest).unwrap();
+            w.write_all(text).unwrap();
+            drop(w);
+            t
+        };
+        assert!(write(b"a\n").commit_new().unwrap());
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "a\n");
+        let t = write(b"b\n");
+        assert!(!t.commit_new().unwrap(), "the file exists");
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "a\n");
+        assert_eq!(entries(dir.path()), ["p.toml"]);
+        // the file appears after the output was started
+        std::fs::remove_file(&dest).unwrap();
+        let t = write(b"c\n");
+        std::fs::write(&dest, "someone else's\n").unwrap();
+        assert!(!t.commit_new().unwrap());
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "someone else's\n");
+        assert_eq!(entries(dir.path()), ["p.toml"]);
+        // the named fallback too
+        let tmp = dir.path().join(hidden_name("p.toml"));
+        let named = |text: &[u8]| {
+            let file = OpenOptions::new().write(true).create_new(true).open(&tmp).unwrap();
+            let mut w = buffered(file.try_clone().unwrap());
+            w.write_all(text).unwrap();
+            drop(w);
+            let pending = Pending::Named { file, tmp: tmp.clone() };
+            TempOutput { pending, dest: dest.clone(), folder: dir.path().to_path_buf(), committed: false }
+        };
+        assert!(!named(b"d\n").commit_new().unwrap());
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "someone else's\n");
+        assert_eq!(entries(dir.path()), ["p.toml"]);
+        std::fs::remove_file(&dest).unwrap();
+        assert!(named(b"e\n").commit_new().unwrap());
+        assert_eq!(std::fs::read_to_string(&dest).unwrap(), "e\n");
+        assert_eq!(entries(dir.path()), ["p.toml"]);
     }
 
     #[test]

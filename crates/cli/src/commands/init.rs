@@ -11,9 +11,12 @@ use stewart_vib::{PerLeg, Platform};
 
 use super::print;
 use crate::cli::InitArgs;
+use crate::input_error;
 use crate::output::TempOutput;
 
-/// `init`: the platform file on stdout, or into `--out`.
+/// `init`: the platform file on stdout, or into `--out`, which must not exist unless
+/// `--force` (an edited platform file is not overwritten by accident); `wrote FILE` on
+/// stderr.
 pub(crate) fn run(args: &InitArgs) -> Result<()> {
     let text = platform_file(args.symmetric, &args.name);
     match &args.out {
@@ -22,12 +25,25 @@ pub(crate) fn run(args: &InitArgs) -> Result<()> {
             std::io::stdout().write_all(text.as_bytes()).context("could not write to stdout")
         }
         Some(path) => {
+            let exists =
+                || input_error(format!("--out {:?}: the file exists; --force replaces it", path.display().to_string()));
+            // before writing, to say so at once; the commit checks again (no file that appears
+            // in the meantime is replaced)
+            if !args.force && std::fs::symlink_metadata(path).is_ok() && !path.is_dir() {
+                return Err(exists());
+            }
             let (tmp, mut w) = TempOutput::create(path)?;
             w.write_all(text.as_bytes())
                 .and_then(|()| w.flush())
                 .with_context(|| format!("could not write {}", path.display()))?;
             drop(w);
-            tmp.commit()
+            if args.force {
+                tmp.commit()?;
+            } else if !tmp.commit_new()? {
+                return Err(exists());
+            }
+            eprintln!("wrote {}", path.display());
+            Ok(())
         }
     }
 }

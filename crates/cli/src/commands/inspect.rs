@@ -15,7 +15,7 @@ use crate::input_error;
 /// `inspect`: the report, or the JSON object, of `--pose` on stdout.
 pub(crate) fn run(args: &InspectArgs) -> Result<()> {
     let platform = load_platform(args.model.platform.as_deref())?;
-    let c = parse_pose(&args.pose, &platform)?;
+    let c = parse_pose(args.pose.as_deref().unwrap_or_default(), &platform)?;
     let a = analyze(&platform, &c, args.model.frame)?;
     let text = if args.json {
         let mut t = serde_json::to_string_pretty(&to_json(&platform, &c, args.model.frame, &a)?)?;

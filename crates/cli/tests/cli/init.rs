@@ -58,7 +58,7 @@ fn every_example_platform_parses() {
 
 #[test]
 fn example_files_are_what_init_writes() {
-    // regenerate with: stewart-sweep init --name hydraulic-6-6 -o examples/hydraulic-6-6.toml
+    // regenerate with: stewart-sweep init --name hydraulic-6-6 --force -o examples/hydraulic-6-6.toml
     let explicit = std::fs::read_to_string(examples().join("hydraulic-6-6.toml")).unwrap();
     assert_eq!(explicit, init(&["--name", "hydraulic-6-6"]));
     let symmetric = std::fs::read_to_string(examples().join("symmetric-6-6.toml")).unwrap();

@@ -7,6 +7,7 @@ mod certify;
 mod common;
 mod docs;
 mod errors;
+mod help;
 mod init;
 mod inspect;
 mod integrity;

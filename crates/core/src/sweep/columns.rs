@@ -522,15 +522,10 @@ pub fn with_platform_defaults(columns: &[Column], platform: &crate::Platform) ->
 /// columns it does not name: in canonical order without repeats.
 pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
     let mut chosen = [false; COLUMNS.len()];
+    // the groups a selection names: the column table's, but the pose columns (always written)
+    let group_named = |name: &str| COLUMNS.iter().map(|d| d.group).find(|g| *g != Group::Pose && g.name() == name);
     for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let group = match item {
-            "default" => Some(Group::Default),
-            "legs" => Some(Group::Legs),
-            "modes" => Some(Group::Modes),
-            "design" => Some(Group::Design),
-            "load" => Some(Group::Load),
-            _ => None,
-        };
+        let group = group_named(item);
         if item == "all" {
             chosen = [true; COLUMNS.len()];
         } else if let Some(g) = group {
@@ -538,10 +533,19 @@ pub fn select_columns(spec: &str) -> Result<Vec<Column>> {
         } else if let Some(c) = Column::named(item) {
             chosen[c.0 as usize] = true;
         } else {
+            let mut groups: Vec<&str> = Vec::new();
+            for g in COLUMNS.iter().map(|d| d.group).filter(|g| *g != Group::Pose) {
+                if !groups.contains(&g.name()) {
+                    groups.push(g.name());
+                }
+            }
             return Err(Error::invalid(
                 "columns",
                 format!("{item:?}"),
-                "unknown column; give default, legs, modes, design, load, all, or column names such as l1_m, k1_n_per_m, f3_hz, zeta2, h6_m, damping_scale_req, leg_force1_n",
+                format!(
+                    "unknown column; give {}, all, or column names such as l1_m, k1_n_per_m, f3_hz, zeta2, h6_m, damping_scale_req, leg_force1_n",
+                    groups.join(", ")
+                ),
             ));
         }
     }
