@@ -25,7 +25,7 @@ pub(crate) const DEFAULT_MAX_POSES: u64 = 100_000_000;
 /// bounds the required damping over a continuous box of poses. `completions` and `man`
 /// print a shell's completion script and the manual page.
 #[derive(Debug, Parser)]
-#[command(name = "stewart-sweep", version, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+#[command(name = "stewart-sweep", version = crate::VERSION, args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct Cli {
     /// A subcommand; without one, sweep.
     #[command(subcommand)]

@@ -8,7 +8,7 @@
 //!
 //! The command is this library's [`main`]: the binary `stewart-sweep` calls it, and so does
 //! the Python wheel's `stewart-sweep` entry point (the same command in the extension
-//! module). It is not an API: everything else is private.
+//! module). It is not an API: everything else but [`VERSION`] is private.
 
 mod cli;
 mod commands;
@@ -27,6 +27,15 @@ use anyhow::Result;
 use clap::Parser;
 
 use crate::cli::{Cli, Command};
+
+/// The version `--version` prints and a map's `stewart_vib.version` holds: the crate's, and
+/// the short hash of the commit it was built from when built from a git checkout
+/// (`0.1.0 (abc1234)`; see build.rs).
+pub const VERSION: &str = if env!("STEWART_SWEEP_COMMIT").is_empty() {
+    env!("CARGO_PKG_VERSION")
+} else {
+    concat!(env!("CARGO_PKG_VERSION"), " (", env!("STEWART_SWEEP_COMMIT"), ")")
+};
 
 /// Bad input from the user (exit status 2). The message names the argument and the value.
 #[derive(Debug)]

@@ -777,7 +777,14 @@ pub(crate) mod tests {
     ) -> PathBuf {
         let grid = Grid::parse(spec, p.home()).unwrap();
         let ids = shard.range(grid.pose_count());
-        let mut md = metadata("test", p, FrameChoice::Com, columns, Source::Grid { grid: &grid, shard, ids: &ids });
+        let mut md = metadata(
+            "test",
+            crate::VERSION,
+            p,
+            FrameChoice::Com,
+            columns,
+            Source::Grid { grid: &grid, shard, ids: &ids },
+        );
         edit(&mut md);
         let rows = rows(p, &grid, shard, columns);
         let bytes = format::tests::encode_all(|out| format::parquet::open_grouped(out, columns, md, 16), &rows);

@@ -82,6 +82,9 @@ pub use sweep::{
     with_platform_defaults,
 };
 
+/// This crate's version (`0.1.0`), e.g. for [`metadata`].
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// The fast kernel's parts, for the project's own tests, benches and profiling examples:
 /// not a stable API. Enabled by the `internals` feature.
 #[cfg(feature = "internals")]

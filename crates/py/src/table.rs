@@ -332,7 +332,7 @@ pub(crate) fn evaluate<'py>(
             .collect::<stewart_vib::Result<Vec<Vec<Row>>>>()
     };
     let table = run(py, poses.len(), &rows, &columns, threads, &progress)?;
-    result(slf, table, stewart_vib::metadata(TOOL, platform, frame, &columns, Source::Table))
+    result(slf, table, stewart_vib::metadata(TOOL, stewart_sweep::VERSION, platform, frame, &columns, Source::Table))
 }
 
 /// `sweep(grid, shard)`: the CLI's grid and shard semantics.
@@ -388,10 +388,11 @@ pub(crate) fn sweep<'py>(
     };
     let table = run(py, n as usize, &rows, &columns, threads, &progress)?;
     let source = Source::Grid { grid: &grid, shard, ids: &ids };
-    result(slf, table, stewart_vib::metadata(TOOL, platform, frame, &columns, source))
+    result(slf, table, stewart_vib::metadata(TOOL, stewart_sweep::VERSION, platform, frame, &columns, source))
 }
 
-/// The `tool` of the metadata (the core appends its version).
+/// The `tool` of the metadata (the version follows: the command's, the commit it was built
+/// from included, as in the CLI's maps).
 const TOOL: &str = "stewart_vib (Python)";
 
 /// What `sweep` and `sweep_metadata` take: the grid (unnamed axes at `platform`'s home), the
@@ -428,7 +429,14 @@ pub(crate) fn metadata(
     columns: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<(String, String)>> {
     let Sweep { grid, shard, ids, columns } = Sweep::new(platform, grid, shard, columns)?;
-    Ok(stewart_vib::metadata(TOOL, platform, frame, &columns, Source::Grid { grid: &grid, shard, ids: &ids }))
+    Ok(stewart_vib::metadata(
+        TOOL,
+        stewart_sweep::VERSION,
+        platform,
+        frame,
+        &columns,
+        Source::Grid { grid: &grid, shard, ids: &ids },
+    ))
 }
 
 /// `(name, dtype, nullable)` of each column of a selection (`None` = the default columns),

@@ -221,10 +221,23 @@ def test_masked_data_is_nan_for_floats():
     assert np.isfinite(r["f_min_hz"].compressed()).all()
 
 
+def build_version() -> str:
+    """The version a map of this checkout's wheel records: `0.1.0 (abc1234)`, the commit
+    being `git rev-parse --short HEAD` (the version alone outside a git checkout)."""
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent, capture_output=True, text=True
+        )
+    except FileNotFoundError:  # no git
+        return sv.__version__
+    return f"{sv.__version__} ({head.stdout.strip()})" if head.returncode == 0 else sv.__version__
+
+
 def test_sweep_table_metadata():
     t = sv.sweep_table("x=-0.1:0.1:3", shard="2/3", frame="base")
     md = {k.decode(): v.decode() for k, v in t.schema.metadata.items()}
-    assert md["stewart_vib.version"] == sv.__version__
+    assert md["stewart_vib.version"] == build_version()
+    assert md["stewart_vib.tool"] == f"stewart_vib (Python) {build_version()}"
     assert md["stewart_vib.shard"] == "2/3" and md["stewart_vib.pose_ids"] == "1..2"
     assert md["stewart_vib.frame"] == "base" and md["stewart_vib.grid_poses"] == "3"
     assert sv.Platform.from_json(md["stewart_vib.platform"]) == sv.Platform.default()

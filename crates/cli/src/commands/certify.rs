@@ -149,7 +149,7 @@ pub(crate) fn write_cells(path: &Path, platform: &Platform, c: &Certificate) -> 
     fields.push(Field::new("mu_lower_rad_s", DataType::Float64, true));
     columns.push(Values::optional_f64(&c.cell_records.iter().map(|r| r.mu_lower_rad_s).collect::<Vec<_>>()));
     let metadata = [
-        ("stewart_vib.version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+        ("stewart_vib.version".to_owned(), crate::VERSION.to_owned()),
         ("stewart_vib.platform".to_owned(), platform.to_json()),
         ("stewart_vib.certificate".to_owned(), c.to_json(platform).to_string()),
     ];

@@ -15,5 +15,5 @@ pub(super) fn footer_metadata(
     shard: Shard,
     ids: &Range<u64>,
 ) -> Vec<(String, String)> {
-    metadata("stewart-sweep", platform, args.model.frame, columns, Source::Grid { grid, shard, ids })
+    metadata("stewart-sweep", crate::VERSION, platform, args.model.frame, columns, Source::Grid { grid, shard, ids })
 }

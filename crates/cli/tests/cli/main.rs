@@ -18,3 +18,4 @@ mod slurm;
 mod struts;
 mod summary;
 mod sweep;
+mod version;

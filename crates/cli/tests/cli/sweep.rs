@@ -96,7 +96,8 @@ fn parquet_rows_columns_types_nulls_and_metadata() {
 
     // footer metadata
     let kv = &pq.kv;
-    assert_eq!(kv["stewart_vib.version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(kv["stewart_vib.version"], crate::version::expected());
+    assert_eq!(kv["stewart_vib.tool"], format!("stewart-sweep {}", crate::version::expected()));
     assert_eq!(kv["stewart_vib.frame"], "com");
     assert_eq!(kv["stewart_vib.shard"], "1/1");
     assert_eq!(kv["stewart_vib.grid"], grid.to_string());

@@ -29,20 +29,22 @@ pub enum Source<'a> {
     Table,
 }
 
-/// The metadata of a map made by `tool` (e.g. `stewart-sweep`, written with this crate's
-/// version) of `platform` in `frame`, with `columns`, from `source`: the keys
-/// `stewart_vib.version`, `.tool`, `.platform` (the normalised platform file as JSON),
-/// then for a grid `.grid` (every axis), `.grid_spec` (as given), `.grid_poses`, and
-/// `.frame`, `.shard` (`K/N`), `.pose_ids` (`lo..hi`), then `.columns` (comma list); a
-/// table has no grid, shard or pose-id keys.
+/// The metadata of a map made by `tool` (e.g. `stewart-sweep`) of version `version` (what
+/// `--version` prints after the name, e.g. `0.1.0 (abc1234)`: the version and the commit it
+/// was built from; [`crate::VERSION`] for this crate's version alone) of `platform` in `frame`,
+/// with `columns`, from `source`: the keys `stewart_vib.version` (`version`), `.tool`
+/// (`tool version`), `.platform` (the normalised platform file as JSON), then for a grid
+/// `.grid` (every axis), `.grid_spec` (as given), `.grid_poses`, and `.frame`, `.shard`
+/// (`K/N`), `.pose_ids` (`lo..hi`), then `.columns` (comma list); a table has no grid,
+/// shard or pose-id keys.
 pub fn metadata(
     tool: &str,
+    version: &str,
     platform: &Platform,
     frame: FrameChoice,
     columns: &[Column],
     source: Source<'_>,
 ) -> Vec<(String, String)> {
-    let version = env!("CARGO_PKG_VERSION");
     let mut kv =
         vec![("version", version.to_owned()), ("tool", format!("{tool} {version}")), ("platform", platform.to_json())];
     match source {
@@ -72,13 +74,22 @@ mod tests {
         let grid = Grid::parse("x=-0.1:0.1:3,yaw=5", &p.home).unwrap();
         let shard = Shard::new(2, 3).unwrap();
         let ids = shard.range(grid.pose_count());
-        let kv = metadata("t", &p, FrameChoice::Base, &DEFAULT_COLUMNS, Source::Grid { grid: &grid, shard, ids: &ids });
+        let kv = metadata(
+            "t",
+            "1.2.3 (abc1234)",
+            &p,
+            FrameChoice::Base,
+            &DEFAULT_COLUMNS,
+            Source::Grid { grid: &grid, shard, ids: &ids },
+        );
         let keys: Vec<&str> = kv.iter().map(|(k, _)| k.strip_prefix(PREFIX).unwrap()).collect();
         assert_eq!(
             keys,
             ["version", "tool", "platform", "grid", "grid_spec", "grid_poses", "frame", "shard", "pose_ids", "columns"]
         );
         let get = |k: &str| kv.iter().find(|(key, _)| key == &format!("{PREFIX}{k}")).unwrap().1.clone();
+        assert_eq!(get("version"), "1.2.3 (abc1234)");
+        assert_eq!(get("tool"), "t 1.2.3 (abc1234)");
         assert_eq!(get("grid_poses"), "3");
         assert_eq!(get("grid_spec"), "x=-0.1:0.1:3,yaw=5");
         assert_eq!(get("shard"), "2/3");
@@ -86,7 +97,7 @@ mod tests {
         assert_eq!(get("frame"), "base");
         assert_eq!(Platform::from_json_str(&get("platform")).unwrap(), p);
         assert!(get("columns").starts_with("pose_id,x_m,") && get("columns").ends_with(",xi_req_s"));
-        let table = metadata("t", &p, FrameChoice::Com, &DEFAULT_COLUMNS, Source::Table);
+        let table = metadata("t", crate::VERSION, &p, FrameChoice::Com, &DEFAULT_COLUMNS, Source::Table);
         let keys: Vec<&str> = table.iter().map(|(k, _)| k.strip_prefix(PREFIX).unwrap()).collect();
         assert_eq!(keys, ["version", "tool", "platform", "frame", "columns"]);
     }
