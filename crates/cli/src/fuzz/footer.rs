@@ -36,8 +36,14 @@ impl Map {
         let platform = Platform::default();
         let grid = Grid::parse(spec, platform.home()).unwrap();
         let ids = shard.range(grid.pose_count());
-        let keys =
-            metadata("test", &platform, FrameChoice::Com, columns, Source::Grid { grid: &grid, shard, ids: &ids });
+        let keys = metadata(
+            "test",
+            crate::VERSION,
+            &platform,
+            FrameChoice::Com,
+            columns,
+            Source::Grid { grid: &grid, shard, ids: &ids },
+        );
         let rows = crate::maps::tests::rows(&platform, &grid, shard, columns);
         Map { platform, columns: columns.to_vec(), rows, keys }
     }
